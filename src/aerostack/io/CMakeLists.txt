@@ -1,0 +1,8 @@
+aerostack_add_library(NAME io
+  SOURCES text_fields.cc frame_source.cc ground_truth.cc detections.cc homography_io.cc config.cc
+  DEPS aerostack_geometry aerostack_util opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+       nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
+
+aerostack_add_test(NAME io/frame_source_test SOURCES frame_source_test.cc DEPS aerostack_io)
+aerostack_add_test(NAME io/formats_test SOURCES formats_test.cc DEPS aerostack_io)
+aerostack_add_test(NAME io/config_test SOURCES config_test.cc DEPS aerostack_io)

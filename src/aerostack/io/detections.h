@@ -1,0 +1,50 @@
+// Detections and their output formats.
+//
+// MOTChallenge CSV: frame,id,x,y,w,h,conf,-1,-1,-1 with id -1 (untracked
+//   detections). Frames are 0-based (as everywhere in aerostack) unless the
+//   writer is told to write 1-based frames (MOTChallenge's own convention).
+// JSON Lines: one object per frame:
+//   {"frame":0,"detections":[{"x":..,"y":..,"w":..,"h":..,"score":..,
+//     "method":"segmentation","source":"stack","stack_id":3}]}
+// Both writers append one frame at a time and flush, so an interrupted run
+// keeps every finished frame (see util/atomic_file.h).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aerostack/geometry/box.h"
+#include "aerostack/util/atomic_file.h"
+
+namespace aerostack {
+
+struct Detection {
+  Box box;              // axis-aligned, image pixels
+  double score = 1.0;   // classifier confidence, or 1 for segmentation
+  std::string method;   // "segmentation", "detector", "baseline-diff"
+  std::string source;   // "roi" (motion ROI) or "stack" (stacked image)
+  int stack_id = -1;    // master vector id when source == "stack"
+  int id = -1;          // track id; -1 for untracked detections
+};
+
+class DetectionWriter {
+ public:
+  virtual ~DetectionWriter() = default;
+  virtual void WriteFrame(int frame, const std::vector<Detection>& detections) = 0;
+  virtual void Commit() = 0;
+};
+
+std::unique_ptr<DetectionWriter> MakeMotCsvWriter(const std::string& path, bool one_based_frames);
+std::unique_ptr<DetectionWriter> MakeJsonLinesWriter(const std::string& path);
+
+struct FrameDetections {
+  int frame = 0;
+  std::vector<Detection> detections;
+};
+
+// Reads MOT CSV detections (also accepts MOT gt lines: the 7th column is
+// taken as the score). Throws aerostack::Error naming file:line.
+std::vector<FrameDetections> ReadMotDetections(const std::string& path, bool one_based_frames);
+
+}  // namespace aerostack

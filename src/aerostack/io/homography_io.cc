@@ -1,0 +1,33 @@
+#include "aerostack/io/homography_io.h"
+
+#include <fmt/core.h>
+
+#include "aerostack/io/text_fields.h"
+#include "aerostack/util/error.h"
+
+namespace aerostack {
+
+std::string FormatHomographyLine(int frame, const Homography& H) {
+  std::string line = std::to_string(frame);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) line += fmt::format(" {:.12g}", H(r, c));
+  return line + "\n";
+}
+
+std::map<int, Homography> ReadHomographies(const std::string& path) {
+  std::map<int, Homography> out;
+  ForEachDataLine(ReadTextFile(path, "homography file"), path,
+                  [&](const std::vector<std::string>& f, const std::string& where) {
+                    if (f.size() != 10) {
+                      throw Error(fmt::format("{}: expected 'frame h11 .. h33' (10 fields), got {}",
+                                              where, f.size()));
+                    }
+                    const int frame = static_cast<int>(ParseNumber(f[0], where, "frame"));
+                    Homography H;
+                    for (int i = 0; i < 9; ++i) H(i / 3, i % 3) = ParseNumber(f[1 + i], where, "h");
+                    out[frame] = H;
+                  });
+  return out;
+}
+
+}  // namespace aerostack

@@ -1,0 +1,43 @@
+#include "aerostack/util/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "aerostack/util/error.h"
+#include "aerostack/util/test_support.h"
+
+namespace aerostack {
+namespace {
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(AtomicOutputFile, PartialHoldsFlushedDataUntilCommit) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string path = dir + "/out.csv";
+  AtomicOutputFile f(path);
+  f.Write("a\n");
+  f.Flush();
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_EQ(ReadAll(f.partial_path()), "a\n");
+  f.Write("b\n");
+  f.Commit();
+  EXPECT_EQ(ReadAll(path), "a\nb\n");
+  EXPECT_FALSE(std::filesystem::exists(path + ".partial"));
+}
+
+TEST(AtomicOutputFile, BadDirectoryFailsAtOnce) {
+  EXPECT_THROW(AtomicOutputFile("/nonexistent_dir_xyz/out.csv"), Error);
+  const std::string dir = testing::MakeTempDir();
+  EXPECT_THROW(AtomicOutputFile f(dir), Error);
+}
+
+}  // namespace
+}  // namespace aerostack
