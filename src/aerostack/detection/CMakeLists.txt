@@ -7,6 +7,8 @@
 aerostack_add_library(NAME detection
   SOURCES
     search_patch.cc
+    lbp_gradient.cc
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc)
 
 # Tests: one aerostack_add_test per file.
+aerostack_add_test(NAME detection/lbp_gradient_test SOURCES lbp_gradient_test.cc DEPS aerostack_detection)
