@@ -8,7 +8,24 @@ aerostack_add_library(NAME detection
   SOURCES
     search_patch.cc
     lbp_gradient.cc
+    roi_patch.cc
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc)
 
 # Tests: one aerostack_add_test per file.
+aerostack_add_test(NAME detection/roi_patch_test SOURCES roi_patch_test.cc DEPS aerostack_detection)
 aerostack_add_test(NAME detection/lbp_gradient_test SOURCES lbp_gradient_test.cc DEPS aerostack_detection)
+
+# --- Vehicle detector: ICF channels + Real AdaBoost (METHOD.md item 5) ---
+target_sources(aerostack_detection PRIVATE
+  channel_features.cc
+  adaboost.cc
+  detector_model.cc
+  vehicle_detector.cc)
+target_link_libraries(aerostack_detection PUBLIC TBB::tbb fmt::fmt)
+# The default model ships in <repo>/models (DefaultDetectorModelPath()).
+set_property(SOURCE detector_model.cc APPEND PROPERTY COMPILE_DEFINITIONS
+             AEROSTACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+aerostack_add_test(NAME detection/channel_features_test SOURCES channel_features_test.cc DEPS aerostack_detection)
+aerostack_add_test(NAME detection/adaboost_test SOURCES adaboost_test.cc DEPS aerostack_detection)
+aerostack_add_test(NAME detection/detector_model_test SOURCES detector_model_test.cc DEPS aerostack_detection)
+aerostack_add_test(NAME detection/vehicle_detector_test SOURCES vehicle_detector_test.cc DEPS aerostack_detection)
