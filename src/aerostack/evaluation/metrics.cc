@@ -1,0 +1,184 @@
+#include "aerostack/evaluation/metrics.h"
+
+#include <algorithm>
+
+#include "aerostack/evaluation/hungarian.h"
+#include "aerostack/util/error.h"
+#include "aerostack/util/options.h"
+
+namespace aerostack {
+
+std::string_view ToString(DncOverlap mode) {
+  switch (mode) {
+    case DncOverlap::kKernel:
+      return "kernel";
+    case DncOverlap::kAny:
+      return "any";
+  }
+  return "kernel";
+}
+
+bool FromString(std::string_view text, DncOverlap* mode) {
+  for (DncOverlap m : {DncOverlap::kKernel, DncOverlap::kAny}) {
+    if (text == ToString(m)) {
+      *mode = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string_view ToString(ModpConvention convention) {
+  switch (convention) {
+    case ModpConvention::kF4de:
+      return "f4de";
+    case ModpConvention::kClear:
+      return "clear";
+  }
+  return "f4de";
+}
+
+bool FromString(std::string_view text, ModpConvention* convention) {
+  for (ModpConvention c : {ModpConvention::kF4de, ModpConvention::kClear}) {
+    if (text == ToString(c)) {
+      *convention = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+void EvaluationOptions::DescribeFields(OptionSet* set) {
+  set->Add("iou_threshold", &iou_threshold,
+           "minimum IoU of a true-positive pair (ratio); the paper uses 0.1", Range{1e-6, 1.0});
+  set->AddEnum("dnc_overlap", &dnc_overlap,
+               "when an unmatched detection is excused by a do-not-care object: kernel = IoU >= "
+               "iou_threshold, any = any overlap",
+               {DncOverlap::kKernel, DncOverlap::kAny});
+  set->AddEnum("modp_convention", &modp_convention,
+               "N-MODP over frames without matches: f4de = skip them, clear = count them as 0",
+               {ModpConvention::kF4de, ModpConvention::kClear});
+  set->Add("first_frame", &first_frame, "first evaluated frame (0-based, inclusive)",
+           Range{0, 1e9});
+  set->Add("last_frame", &last_frame,
+           "last evaluated frame (0-based, inclusive); -1 = the last ground-truth frame",
+           Range{-1, 1e9});
+}
+
+void EvaluationOptions::Check() const {
+  CheckFields(*this);
+  if (last_frame >= 0) {
+    CheckOption(last_frame >= first_frame, kSection, "last_frame", last_frame,
+                "must be >= evaluation.first_frame or -1");
+  }
+}
+
+double FrameMatch::iou_sum() const {
+  double sum = 0.0;
+  for (const auto& m : matches) sum += m.iou;
+  return sum;
+}
+
+double FrameMatch::modp() const { return matches.empty() ? 0.0 : iou_sum() / matches.size(); }
+
+FrameMatch MatchFrame(const EvaluationOptions& options, int frame, const std::vector<GtObject>& gt,
+                      const std::vector<Box>& detections) {
+  options.Check();
+  FrameMatch out;
+  out.frame = frame;
+  out.num_det = static_cast<int>(detections.size());
+  std::vector<int> cared, dco;
+  for (int i = 0; i < static_cast<int>(gt.size()); ++i) {
+    (gt[i].consider ? cared : dco).push_back(i);
+  }
+  out.num_gt = static_cast<int>(cared.size());
+  out.num_dco = static_cast<int>(dco.size());
+
+  const int rows = out.num_gt, cols = out.num_det;
+  std::vector<double> iou(static_cast<size_t>(rows) * cols);
+  std::vector<char> allowed(iou.size());
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const size_t k = static_cast<size_t>(r) * cols + c;
+      iou[k] = IoU(gt[cared[r]].box, detections[c]);
+      allowed[k] = iou[k] >= options.iou_threshold;
+    }
+  }
+  std::vector<char> gt_matched(rows, 0), det_matched(cols, 0);
+  for (const AssignmentPair& p : MaxWeightAssignment(iou, allowed, rows, cols)) {
+    out.matches.push_back({cared[p.row], p.col, iou[static_cast<size_t>(p.row) * cols + p.col]});
+    gt_matched[p.row] = 1;
+    det_matched[p.col] = 1;
+  }
+  for (int r = 0; r < rows; ++r)
+    if (!gt_matched[r]) out.missed_gt.push_back(cared[r]);
+  for (int c = 0; c < cols; ++c) {
+    if (det_matched[c]) continue;
+    const bool excused = std::any_of(dco.begin(), dco.end(), [&](int i) {
+      return options.dnc_overlap == DncOverlap::kAny
+                 ? IntersectionArea(gt[i].box, detections[c]) > 0.0
+                 : IoU(gt[i].box, detections[c]) >= options.iou_threshold;
+    });
+    (excused ? out.excused : out.false_positives).push_back(c);
+  }
+  return out;
+}
+
+double Precision(long long tp, long long fp) {
+  return tp + fp > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fp) : 1.0;
+}
+
+double Recall(long long tp, long long fn) {
+  return tp + fn > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fn) : 1.0;
+}
+
+double FScore(double precision, double recall) {
+  return precision + recall > 0 ? 2.0 * precision * recall / (precision + recall) : 0.0;
+}
+
+double NModa(long long tp, long long fp, long long fn) {
+  return 1.0 - static_cast<double>(fp + fn) / static_cast<double>(std::max(tp + fn, 1LL));
+}
+
+void EvaluationAccumulator::Add(const FrameMatch& frame) {
+  tp_ += frame.tp();
+  fp_ += frame.fp();
+  fn_ += frame.fn();
+  excused_ += static_cast<long long>(frame.excused.size());
+  ++frames_;
+  if (!frame.matches.empty()) {
+    ++frames_with_matches_;
+    modp_sum_ += frame.modp();
+  }
+}
+
+void EvaluationAccumulator::Merge(const EvaluationAccumulator& other) {
+  tp_ += other.tp_;
+  fp_ += other.fp_;
+  fn_ += other.fn_;
+  excused_ += other.excused_;
+  frames_ += other.frames_;
+  frames_with_matches_ += other.frames_with_matches_;
+  modp_sum_ += other.modp_sum_;
+}
+
+EvaluationResult EvaluationAccumulator::Result(ModpConvention convention) const {
+  EvaluationResult r;
+  r.tp = tp_;
+  r.fp = fp_;
+  r.fn = fn_;
+  r.dnc_excused = excused_;
+  r.frames = frames_;
+  r.frames_with_matches = frames_with_matches_;
+  r.precision = Precision(tp_, fp_);
+  r.recall = Recall(tp_, fn_);
+  r.f_score = FScore(r.precision, r.recall);
+  r.n_moda = NModa(tp_, fp_, fn_);
+  r.n_modp_f4de = frames_with_matches_ > 0 ? modp_sum_ / frames_with_matches_ : 0.0;
+  r.n_modp_clear = frames_ > 0 ? modp_sum_ / frames_ : 0.0;
+  r.modp_convention = convention;
+  r.n_modp = convention == ModpConvention::kF4de ? r.n_modp_f4de : r.n_modp_clear;
+  return r;
+}
+
+}  // namespace aerostack
