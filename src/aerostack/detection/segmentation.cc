@@ -1,0 +1,204 @@
+#include "aerostack/detection/segmentation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "aerostack/util/error.h"
+#include "aerostack/util/options.h"
+
+namespace aerostack {
+
+std::string_view ToString(ClosingShape shape) {
+  switch (shape) {
+    case ClosingShape::kCross:
+      return "cross";
+    case ClosingShape::kRect:
+      return "rect";
+    case ClosingShape::kEllipse:
+      return "ellipse";
+  }
+  return "cross";
+}
+
+bool FromString(std::string_view text, ClosingShape* shape) {
+  if (text == "cross")
+    *shape = ClosingShape::kCross;
+  else if (text == "rect")
+    *shape = ClosingShape::kRect;
+  else if (text == "ellipse")
+    *shape = ClosingShape::kEllipse;
+  else
+    return false;
+  return true;
+}
+
+void SegmentationOptions::DescribeFields(OptionSet* set) {
+  gradient.DescribeFields(set);
+  set->Add("foreground_quantile", &foreground_quantile,
+           "fraction q of a patch's valid pixels taken as foreground (top q of magnitudes)",
+           Range{0.001, 0.999});
+  set->AddEnum("closing_shape", &closing_shape, "structuring element of the closing",
+               {ClosingShape::kCross, ClosingShape::kRect, ClosingShape::kEllipse});
+  set->Add("closing_size_px", &closing_size_px,
+           "size of the closing element in px (odd; 1 = no closing)", Range{1, 31});
+  set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance of the patches, m/px",
+           Range{0.01, 10.0});
+  set->Add("min_area_m2", &min_area_m2, "minimum blob area, m^2", Range{0.0, 1e4});
+  set->Add("min_short_side_m", &min_short_side_m, "minimum short side of a blob box, m",
+           Range{0.0, 1e3});
+  set->Add("min_long_side_m", &min_long_side_m, "minimum long side of a blob box, m",
+           Range{0.0, 1e3});
+  set->Add("max_long_side_m", &max_long_side_m, "maximum long side of a blob box, m",
+           Range{0.0, 1e4});
+}
+
+void SegmentationOptions::Check() const {
+  CheckFields(*this);
+  CheckOption(closing_size_px % 2 == 1, kSection, "closing_size_px", closing_size_px,
+              "must be odd");
+  CheckOption(min_long_side_m >= min_short_side_m, kSection, "min_long_side_m", min_long_side_m,
+              "must be >= segmentation.min_short_side_m");
+  CheckOption(max_long_side_m >= min_long_side_m, kSection, "max_long_side_m", max_long_side_m,
+              "must be >= segmentation.min_long_side_m");
+}
+
+namespace {
+
+// Per-thread buffers, so Detect stays const and allocation-free once warm.
+struct Workspace {
+  cv::Mat magnitude;
+  cv::Mat mask;  // pixels that take part (empty = all)
+  cv::Mat foreground;
+  cv::Mat closed;
+  cv::Mat labels, stats, centroids;
+  std::vector<float> values;
+  std::vector<double> label_sum;
+};
+
+Workspace& ThreadWorkspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
+// Magnitude, mask and thresholded foreground of `patch` into `ws`.
+void Threshold(const SegmentationOptions& o, const SearchPatch& patch, Workspace* ws) {
+  AEROSTACK_CHECK(patch.image.type() == CV_8UC1 && !patch.image.empty());
+  AEROSTACK_CHECK(patch.valid.empty() ||
+                  (patch.valid.type() == CV_8UC1 && patch.valid.size() == patch.image.size()));
+  ComputeGradientMagnitude(o.gradient, patch.image, &ws->magnitude);
+  const bool use_mask = !patch.valid.empty();
+  if (use_mask) {
+    const int r = o.gradient.SupportRadius();
+    cv::erode(patch.valid, ws->mask,
+              cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+  } else {
+    ws->mask.release();
+  }
+  const int rows = patch.image.rows, cols = patch.image.cols;
+  ws->values.clear();
+  for (int y = 0; y < rows; ++y) {
+    const float* m = ws->magnitude.ptr<float>(y);
+    const uint8_t* k = use_mask ? ws->mask.ptr<uint8_t>(y) : nullptr;
+    for (int x = 0; x < cols; ++x) {
+      if (!k || k[x]) ws->values.push_back(m[x]);
+    }
+  }
+  ws->foreground.create(rows, cols, CV_8UC1);
+  if (ws->values.empty()) {
+    ws->foreground.setTo(0);
+    return;
+  }
+  const size_t n = ws->values.size();
+  const double rank = std::ceil((1.0 - o.foreground_quantile) * static_cast<double>(n) - 1e-9) - 1;
+  const size_t k = static_cast<size_t>(std::clamp(rank, 0.0, static_cast<double>(n - 1)));
+  std::nth_element(ws->values.begin(), ws->values.begin() + static_cast<std::ptrdiff_t>(k),
+                   ws->values.end());
+  const float threshold = ws->values[k];
+  for (int y = 0; y < rows; ++y) {
+    const float* m = ws->magnitude.ptr<float>(y);
+    const uint8_t* mk = use_mask ? ws->mask.ptr<uint8_t>(y) : nullptr;
+    uint8_t* f = ws->foreground.ptr<uint8_t>(y);
+    for (int x = 0; x < cols; ++x) f[x] = (m[x] > threshold && (!mk || mk[x])) ? 255 : 0;
+  }
+}
+
+int MorphShape(ClosingShape shape) {
+  switch (shape) {
+    case ClosingShape::kCross:
+      return cv::MORPH_CROSS;
+    case ClosingShape::kRect:
+      return cv::MORPH_RECT;
+    case ClosingShape::kEllipse:
+      return cv::MORPH_ELLIPSE;
+  }
+  return cv::MORPH_CROSS;
+}
+
+}  // namespace
+
+void SegmentForeground(const SegmentationOptions& options, const SearchPatch& patch,
+                       cv::Mat* foreground) {
+  Workspace& ws = ThreadWorkspace();
+  Threshold(options, patch, &ws);
+  ws.foreground.copyTo(*foreground);
+}
+
+void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
+                  std::vector<Blob>* blobs) {
+  blobs->clear();
+  Workspace& ws = ThreadWorkspace();
+  Threshold(options, patch, &ws);
+  if (options.closing_size_px > 1) {
+    const cv::Mat element =
+        cv::getStructuringElement(MorphShape(options.closing_shape),
+                                  cv::Size(options.closing_size_px, options.closing_size_px));
+    cv::morphologyEx(ws.foreground, ws.closed, cv::MORPH_CLOSE, element);
+    if (!ws.mask.empty()) cv::bitwise_and(ws.closed, ws.mask, ws.closed);
+  } else {
+    ws.foreground.copyTo(ws.closed);
+  }
+  const int n_labels =
+      cv::connectedComponentsWithStats(ws.closed, ws.labels, ws.stats, ws.centroids, 8, CV_32S);
+  ws.label_sum.assign(n_labels, 0.0);
+  for (int y = 0; y < ws.labels.rows; ++y) {
+    const int* l = ws.labels.ptr<int>(y);
+    const float* m = ws.magnitude.ptr<float>(y);
+    for (int x = 0; x < ws.labels.cols; ++x) ws.label_sum[l[x]] += m[x];
+  }
+  // Sizes in px; the slack keeps 2.25 m^2 / 0.09 m^2 = 25 px from rounding
+  // up to 25.000000000000004 and rejecting a 25 px blob.
+  constexpr double kSlack = 1e-6;
+  const double g = options.gsd_m_per_px;
+  const double min_area_px = options.min_area_m2 / (g * g) - kSlack;
+  const double min_short_px = options.min_short_side_m / g - kSlack;
+  const double min_long_px = options.min_long_side_m / g - kSlack;
+  const double max_long_px = options.max_long_side_m / g + kSlack;
+  for (int label = 1; label < n_labels; ++label) {
+    const int* s = ws.stats.ptr<int>(label);
+    const int w = s[cv::CC_STAT_WIDTH], h = s[cv::CC_STAT_HEIGHT], area = s[cv::CC_STAT_AREA];
+    const int short_side = std::min(w, h), long_side = std::max(w, h);
+    if (area < min_area_px || short_side < min_short_px || long_side < min_long_px ||
+        long_side > max_long_px) {
+      continue;
+    }
+    Blob blob;
+    blob.box =
+        Box{static_cast<double>(s[cv::CC_STAT_LEFT]), static_cast<double>(s[cv::CC_STAT_TOP]),
+            static_cast<double>(w), static_cast<double>(h)};
+    blob.area_px = area;
+    blob.mean_magnitude = ws.label_sum[label] / area;
+    blobs->push_back(blob);
+  }
+}
+
+Segmenter::Segmenter(const SegmentationOptions& options) : options_(options) { options_.Check(); }
+
+void Segmenter::Detect(const SearchPatch& patch, std::vector<ScoredBox>* boxes) const {
+  thread_local std::vector<Blob> blobs;
+  SegmentBlobs(options_, patch, &blobs);
+  for (const Blob& blob : blobs) boxes->push_back(ScoredBox{blob.box, 1.0});
+}
+
+}  // namespace aerostack

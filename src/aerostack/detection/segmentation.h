@@ -1,0 +1,90 @@
+// Model-free object segmentation in upright search patches (paper Sec. 3.3,
+// METHOD.md item 4): gradient magnitude (LBP by default, see
+// lbp_gradient.h), quantile threshold per patch, morphological closing,
+// 8-connected components and a blob filter with sizes in metres. Each blob
+// that passes the filter is one detection (its axis-aligned box in the
+// upright patch, i.e. aligned with the motion direction).
+//
+//   T = magnitude at quantile (1 - q) of the patch's valid pixels
+//       (rank ceil((1 - q) * n) - 1 of n, ascending, via std::nth_element);
+//   foreground = M > T  (ties at T, and T = 0 with ties at zero, go to the
+//                        background, so with distinct magnitudes exactly
+//                        n - ceil((1 - q) * n) ~ q * n pixels are foreground).
+//
+// Pixels with valid == 0 (the 127 fill outside the frame) are ignored, and so
+// are valid pixels whose operator support reaches a fill pixel: the step from
+// image content to the fill is not an object edge.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+#include <string_view>
+#include <vector>
+
+#include "aerostack/detection/lbp_gradient.h"
+#include "aerostack/detection/object_detector.h"
+
+namespace aerostack {
+
+class OptionSet;
+
+enum class ClosingShape { kCross, kRect, kEllipse };
+std::string_view ToString(ClosingShape shape);
+bool FromString(std::string_view text, ClosingShape* shape);
+
+struct SegmentationOptions {
+  static constexpr const char* kSection = "segmentation";
+  // Magnitude operator and its parameters (keys gradient, lbp_*).
+  GradientOptions gradient;
+  // Fraction q of a patch's valid pixels taken as foreground [PAPER: 0.15,
+  // "15 % of the pixels inside a motion ROI belong to moving objects"].
+  double foreground_quantile = 0.15;
+  // Closing structuring element: shape and size in px (odd; 1 = no closing)
+  // [GUESS: METHOD.md proposes a 3x3 cross or a 5x5 ellipse; the cross joins
+  // the broken outline of a car without bridging the gap to a neighbour].
+  ClosingShape closing_shape = ClosingShape::kCross;
+  int closing_size_px = 3;
+  // Ground sampling distance of the patch, m/px, to convert the blob sizes
+  // below [PAPER: ~0.3 m/px].
+  double gsd_m_per_px = 0.3;
+  // Blob filter [GUESS, METHOD.md item 4]: minimum area (25 px at 0.3 m/px),
+  // minimum short and long side of the blob box (3 and 6 px), maximum long
+  // side (a long truck). Blobs outside these limits are dropped.
+  double min_area_m2 = 2.25;
+  double min_short_side_m = 0.9;
+  double min_long_side_m = 1.8;
+  double max_long_side_m = 25.0;
+
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+// One blob of a segmented patch (patch coordinates).
+struct Blob {
+  Box box;
+  int area_px = 0;
+  double mean_magnitude = 0;
+};
+
+// Binary foreground of `patch` (255 = foreground) after the quantile
+// threshold, before closing. Exposed for tests and visualisation.
+void SegmentForeground(const SegmentationOptions& options, const SearchPatch& patch,
+                       cv::Mat* foreground);
+
+// All blobs that pass the filter, in label order (top to bottom).
+void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
+                  std::vector<Blob>* blobs);
+
+class Segmenter : public ObjectDetector {
+ public:
+  // Throws aerostack::Error for bad options.
+  explicit Segmenter(const SegmentationOptions& options);
+  // Appends one box per blob; score = 1 (segmentation has no confidence).
+  void Detect(const SearchPatch& patch, std::vector<ScoredBox>* boxes) const override;
+  std::string_view method_name() const override { return "segmentation"; }
+  const SegmentationOptions& options() const { return options_; }
+
+ private:
+  SegmentationOptions options_;
+};
+
+}  // namespace aerostack
