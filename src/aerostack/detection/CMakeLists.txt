@@ -10,12 +10,14 @@ aerostack_add_library(NAME detection
     lbp_gradient.cc
     roi_patch.cc
     segmentation.cc
+    postprocess.cc
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc)
 
 # Tests: one aerostack_add_test per file.
 aerostack_add_test(NAME detection/roi_patch_test SOURCES roi_patch_test.cc DEPS aerostack_detection)
 aerostack_add_test(NAME detection/lbp_gradient_test SOURCES lbp_gradient_test.cc DEPS aerostack_detection)
 aerostack_add_test(NAME detection/segmentation_test SOURCES segmentation_test.cc DEPS aerostack_detection)
+aerostack_add_test(NAME detection/postprocess_test SOURCES postprocess_test.cc DEPS aerostack_detection)
 
 # --- Vehicle detector: ICF channels + Real AdaBoost (METHOD.md item 5) ---
 target_sources(aerostack_detection PRIVATE

@@ -1,0 +1,75 @@
+// Post-processing shared by both detection methods (paper Sec. 3.3, last
+// paragraph; METHOD.md items 4 and 5): duplicate removal, since motion ROIs
+// overlap and the same vehicle is found in several of them, and outlier
+// removal, since a detection that holds almost no motion vectors is a
+// stationary object.
+//
+//   segmentation: FuseDuplicates   (boxes with IoU > fuse_iou are averaged)
+//   detector:     SuppressNonMaxima (greedy by score, IoU > nms_iou dropped)
+//   both, after that: RemoveOutliers (< min_motion_vectors positions inside)
+//
+// All functions work on detections in image coordinates (axis-aligned
+// boxes, the hull of the upright patch box; see ToImageDetections).
+#pragma once
+
+#include <opencv2/core/types.hpp>
+#include <string_view>
+#include <vector>
+
+#include "aerostack/detection/search_patch.h"
+#include "aerostack/io/detections.h"
+
+namespace aerostack {
+
+class OptionSet;
+
+struct PostprocessOptions {
+  static constexpr const char* kSection = "postprocess";
+  // Segmentation duplicates: boxes with IoU above this are one object
+  // [GUESS, METHOD.md item 4: the paper fuses "all overlapping bounding boxes
+  // that exceed a certain IoU threshold"; 0.5 merges the same blob seen from
+  // two ROIs but keeps neighbouring vehicles apart].
+  double fuse_iou = 0.5;
+  // Detector non-maximum suppression IoU [GUESS, METHOD.md item 5: 0.3;
+  // the sliding window stride makes neighbouring windows overlap by more].
+  double nms_iou = 0.3;
+  // Detections holding fewer motion vector positions than this are
+  // stationary and dropped [PAPER: < 4 motion vectors]. 0 disables.
+  int min_motion_vectors = 4;
+
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+// Greedy fusion: repeatedly take the highest-scoring remaining detection
+// (ties: larger area, then top-left first, then input order) as a seed,
+// gather every remaining detection whose IoU with the seed exceeds fuse_iou,
+// and replace them by one detection whose box is the mean of the members'
+// boxes (a union would inflate it). The fused detection keeps the seed's
+// method, source, stack_id and id and the members' highest score. Output is
+// in seed order.
+void FuseDuplicates(const PostprocessOptions& options, std::vector<Detection>* detections);
+
+// Greedy NMS: keep detections in descending score (same tie order as
+// above), dropping every detection whose IoU with a kept one exceeds
+// nms_iou. Output is in descending score.
+void SuppressNonMaxima(const PostprocessOptions& options, std::vector<Detection>* detections);
+
+// Drops detections whose box (Box::Contains, half-open) holds fewer than
+// min_motion_vectors of `motion_vector_positions`. Keeps the order.
+void RemoveOutliers(const PostprocessOptions& options,
+                    const std::vector<cv::Point2d>& motion_vector_positions,
+                    std::vector<Detection>* detections);
+
+// The combination for `method` ("segmentation": fuse; "detector": NMS; then
+// outlier removal for both). Throws aerostack::Error for another method.
+void Postprocess(const PostprocessOptions& options, std::string_view method,
+                 const std::vector<cv::Point2d>& motion_vector_positions,
+                 std::vector<Detection>* detections);
+
+// Appends the boxes found in `patch` as image-coordinate detections (the
+// axis-aligned hull of each mapped box) with the patch's source/stack_id.
+void ToImageDetections(const SearchPatch& patch, const std::vector<ScoredBox>& boxes,
+                       std::string_view method, std::vector<Detection>* detections);
+
+}  // namespace aerostack
