@@ -1,0 +1,91 @@
+// The ICF + Real AdaBoost vehicle detector (paper Sec. 3.3; METHOD.md item 5):
+// a sliding window over an upright search patch at 3 image scales after the
+// patch's scale is normalised by the GSD, then non-maximum suppression by IoU
+// and classifier confidence.
+//
+// For each scale s, the patch is resized by f = (gsd_m_per_px /
+// model_gsd_m_per_px) * s, its aggregated channels are computed once, and
+// every window_width x window_height window on a grid of `stride_cells`
+// cells is scored by the boosted trees (with the constant soft cascade when
+// `use_cascade`). Windows with less than `min_valid_fraction` of their pixels
+// inside the frame (patch.valid) are skipped. A window scoring above the
+// threshold yields the model's object box (the vehicle body inside the
+// window) mapped back to patch pixels: x_patch = x_resized / f.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "aerostack/detection/detector_model.h"
+#include "aerostack/detection/object_detector.h"
+
+namespace aerostack {
+
+class OptionSet;
+
+struct DetectorOptions {
+  static constexpr const char* kSection = "detector";
+  // Model file; empty = the model shipped in <repo>/models (DefaultDetectorModelPath()).
+  std::string model_path;
+  // Score threshold on H; used when use_model_threshold is false.
+  double score_threshold = 0.0;
+  // Use the threshold stored in the model file (chosen by train-detector).
+  bool use_model_threshold = true;
+  // Window step in cells of the aggregated channels (1 cell = shrink px at
+  // the model GSD; the ACF toolbox uses 1 cell = 4 px).
+  int stride_cells = 1;
+  // Image rescale factors after GSD normalisation, comma-separated; {1, 1/1.25,
+  // 1/1.5} covers windows of 16x32, 20x40 and 24x48 px at the model GSD
+  // [GUESS, METHOD.md item 5; the paper says only "3 image scales"].
+  std::string scales = "1,0.8,0.666667";
+  // Greedy NMS: a box is suppressed if its IoU with a higher-scoring kept box
+  // exceeds this (METHOD.md item 5 project default [GUESS]).
+  double nms_iou = 0.3;
+  // GSD the model was trained at and GSD of the input, m/px (paper: ~0.3).
+  double model_gsd_m_per_px = 0.3;
+  double gsd_m_per_px = 0.3;
+  // Windows with fewer valid (in-frame) pixels than this fraction are skipped.
+  double min_valid_fraction = 0.5;
+  // Constant soft cascade (Dollar's cascThr = -1): stop scoring a window as
+  // soon as the running sum drops to this value.
+  bool use_cascade = true;
+  double cascade_threshold = -1.0;
+
+  std::vector<double> ParsedScales() const;  // throws aerostack::Error naming detector.scales
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+class VehicleDetector : public ObjectDetector {
+ public:
+  // Loads the model (options.model_path or the default). Throws aerostack::Error.
+  explicit VehicleDetector(const DetectorOptions& options);
+  VehicleDetector(const DetectorOptions& options, DetectorModel model);
+
+  void Detect(const SearchPatch& patch, std::vector<ScoredBox>* boxes) const override;
+  std::string_view method_name() const override { return "detector"; }
+
+  // Scores all windows of `image` (CV_8UC1; `valid` CV_8UC1 or empty) resized
+  // by `factor` (model px per image px) and appends the object boxes, in image
+  // pixels, of windows that pass the cascade and score above `threshold`. No NMS.
+  void ScanScale(const cv::Mat& image, const cv::Mat& valid, double factor, double threshold,
+                 std::vector<ScoredBox>* boxes) const;
+
+  const DetectorModel& model() const { return model_; }
+  const DetectorOptions& options() const { return options_; }
+  double threshold() const { return threshold_; }
+
+ private:
+  DetectorOptions options_;
+  DetectorModel model_;
+  std::vector<double> scales_;
+  double threshold_ = 0.0;
+};
+
+// Greedy NMS: sorts by descending score (ties: top-left first) and keeps a box
+// unless its IoU with an already kept box exceeds `max_iou`.
+void NonMaximumSuppression(double max_iou, std::vector<ScoredBox>* boxes);
+
+}  // namespace aerostack
