@@ -1,0 +1,10 @@
+aerostack_add_library(NAME stacking
+  SOURCES temporal_median.cc image_stack.cc stack_manager.cc
+  DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc)
+
+aerostack_add_test(NAME stacking/temporal_median_test SOURCES temporal_median_test.cc
+  DEPS aerostack_stacking)
+aerostack_add_test(NAME stacking/image_stack_test SOURCES image_stack_test.cc
+  DEPS aerostack_stacking)
+aerostack_add_test(NAME stacking/stack_manager_test SOURCES stack_manager_test.cc
+  DEPS aerostack_stacking)

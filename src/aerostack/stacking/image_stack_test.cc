@@ -1,0 +1,214 @@
+#include "aerostack/stacking/image_stack.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <vector>
+
+namespace aerostack {
+namespace {
+
+cv::Mat RandomLayer(std::mt19937* rng, int w, int l) {
+  cv::Mat m(l, w, CV_8UC1);
+  std::uniform_int_distribution<int> byte(0, 255);
+  for (int r = 0; r < l; ++r) {
+    for (int c = 0; c < w; ++c) m.at<uint8_t>(r, c) = static_cast<uint8_t>(byte(*rng));
+  }
+  return m;
+}
+
+// Per-pixel oracles over an explicit list of layers.
+cv::Mat OracleMedian(const std::deque<cv::Mat>& layers) {
+  cv::Mat out(layers.front().size(), CV_8UC1);
+  std::vector<uint8_t> v;
+  for (int r = 0; r < out.rows; ++r) {
+    for (int c = 0; c < out.cols; ++c) {
+      v.clear();
+      for (const cv::Mat& m : layers) v.push_back(m.at<uint8_t>(r, c));
+      std::nth_element(v.begin(), v.begin() + (v.size() - 1) / 2, v.end());
+      out.at<uint8_t>(r, c) = v[(v.size() - 1) / 2];
+    }
+  }
+  return out;
+}
+
+cv::Mat OracleMean(const std::deque<cv::Mat>& layers) {
+  cv::Mat out(layers.front().size(), CV_8UC1);
+  const unsigned h = static_cast<unsigned>(layers.size());
+  for (int r = 0; r < out.rows; ++r) {
+    for (int c = 0; c < out.cols; ++c) {
+      unsigned sum = 0;
+      for (const cv::Mat& m : layers) sum += m.at<uint8_t>(r, c);
+      out.at<uint8_t>(r, c) = static_cast<uint8_t>((sum + h / 2) / h);
+    }
+  }
+  return out;
+}
+
+bool Equal(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && cv::countNonZero(a != b) == 0;
+}
+
+TEST(ImageStackTest, ArrangementNamesRoundTrip) {
+  for (StackArrangement a : {StackArrangement::kAccumulation, StackArrangement::kCircularMean,
+                             StackArrangement::kCircularMedian}) {
+    StackArrangement parsed{};
+    ASSERT_TRUE(FromString(ToString(a), &parsed));
+    EXPECT_EQ(parsed, a);
+  }
+  StackArrangement parsed{};
+  EXPECT_FALSE(FromString("off", &parsed));
+}
+
+// Median and mean over the last H layers, and the accumulation mean over all,
+// while the buffer fills and wraps; Stacked() is called on some frames only,
+// so both the one-pass and the full median paths run.
+TEST(ImageStackTest, StackedImagesEqualOraclesOverTheBuffer) {
+  const int w = 23, l = 31;
+  for (int H : {1, 4, 7, 50}) {
+    std::mt19937 rng(17 + H);
+    ImageStack median(StackArrangement::kCircularMedian, w, l, H);
+    ImageStack mean(StackArrangement::kCircularMean, w, l, H);
+    ImageStack accumulation(StackArrangement::kAccumulation, w, l, H);
+    std::deque<cv::Mat> window, all;
+    for (int t = 0; t < 2 * H + 9; ++t) {
+      const cv::Mat layer = RandomLayer(&rng, w, l);
+      median.AddUprightLayer(layer, cv::Mat());
+      mean.AddUprightLayer(layer, cv::Mat());
+      accumulation.AddUprightLayer(layer, cv::Mat());
+      window.push_back(layer);
+      all.push_back(layer);
+      if (static_cast<int>(window.size()) > H) window.pop_front();
+      ASSERT_EQ(median.height(), static_cast<int>(window.size()));
+      ASSERT_EQ(accumulation.height(), static_cast<int>(all.size()));
+      if (t % 5 == 3) continue;  // skip a frame: next median takes the full path
+      ASSERT_TRUE(Equal(median.Stacked(), OracleMedian(window))) << "H " << H << " t " << t;
+      ASSERT_TRUE(Equal(mean.Stacked(), OracleMean(window))) << "H " << H << " t " << t;
+      ASSERT_TRUE(Equal(accumulation.Stacked(), OracleMean(all))) << "H " << H << " t " << t;
+    }
+  }
+}
+
+TEST(ImageStackTest, ClearEmptiesTheStack) {
+  std::mt19937 rng(3);
+  ImageStack stack(StackArrangement::kCircularMedian, 8, 8, 5);
+  for (int t = 0; t < 7; ++t) stack.AddUprightLayer(RandomLayer(&rng, 8, 8), cv::Mat());
+  stack.Stacked();
+  stack.Clear();
+  EXPECT_EQ(stack.height(), 0);
+  const cv::Mat only = RandomLayer(&rng, 8, 8);
+  stack.AddUprightLayer(only, cv::Mat());
+  EXPECT_TRUE(Equal(stack.Stacked(), only));
+}
+
+TEST(ImageStackTest, HandedOutStackedImageIsNotOverwritten) {
+  std::mt19937 rng(4);
+  ImageStack stack(StackArrangement::kCircularMedian, 6, 9, 3);
+  stack.AddUprightLayer(RandomLayer(&rng, 6, 9), cv::Mat());
+  const cv::Mat first = stack.Stacked();
+  const cv::Mat copy = first.clone();
+  for (int t = 0; t < 4; ++t) {
+    stack.AddUprightLayer(RandomLayer(&rng, 6, 9), cv::Mat());
+    stack.Stacked();
+  }
+  EXPECT_TRUE(Equal(first, copy));
+}
+
+// The upright convention: a mark ahead of the master (along the motion) is
+// above the stack centre; a mark on the vehicle's right is right of it.
+TEST(ImageStackTest, LayerIsUprightWithMotionPointingUp) {
+  const int w = 40, l = 120;
+  for (double deg : {0.0, 90.0, -150.0, 33.0}) {
+    const double a = deg * M_PI / 180.0;
+    const cv::Point2d d(std::cos(a), std::sin(a)), right(-d.y, d.x);
+    const cv::Point2d centre(200.3, 180.6);
+    cv::Mat frame(400, 400, CV_8UC1, cv::Scalar(0));
+    const cv::Point2d ahead = centre + 40 * d, side = centre + 12 * right;
+    // Bright 5x5 blocks around the two marks (pixel (c, r) covers [c, c+1)).
+    for (const cv::Point2d p : {ahead, side}) {
+      frame(cv::Rect(static_cast<int>(std::floor(p.x)) - 2, static_cast<int>(std::floor(p.y)) - 2,
+                     5, 5))
+          .setTo(255);
+    }
+    ImageStack stack(StackArrangement::kCircularMedian, w, l, 5);
+    stack.AddLayer(frame, ImageFromUprightPatch(centre, a, w, l));
+    const cv::Mat s = stack.Stacked();
+    // Expected stack pixels: centre (w/2, l/2); ahead 40 px up; side 12 px right.
+    EXPECT_EQ(s.at<uint8_t>(l / 2 - 40, w / 2), 255) << deg;
+    EXPECT_EQ(s.at<uint8_t>(l / 2, w / 2 + 12), 255) << deg;
+    EXPECT_EQ(s.at<uint8_t>(l / 2 + 40, w / 2), 0) << deg;
+    EXPECT_EQ(s.at<uint8_t>(l / 2, w / 2 - 12), 0) << deg;
+  }
+}
+
+TEST(ImageStackTest, PixelsOutsideTheFrameAre127) {
+  const int w = 30, l = 90;
+  cv::Mat frame(100, 120, CV_8UC1, cv::Scalar(10));
+  const double a = 0.4;
+  const Affine2 A = ImageFromUprightPatch({5.0, 20.0}, a, w, l);  // far across the corner
+  ImageStack stack(StackArrangement::kCircularMean, w, l, 3);
+  stack.AddLayer(frame, A);
+  const cv::Mat s = stack.Stacked();
+  int outside = 0, inside = 0;
+  for (int v = 0; v < l; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const cv::Point2d p = Apply(A, {u + 0.5, v + 0.5});
+      const bool in = p.x >= 0 && p.x < frame.cols && p.y >= 0 && p.y < frame.rows;
+      const bool deep = p.x >= 1 && p.x < frame.cols - 1 && p.y >= 1 && p.y < frame.rows - 1;
+      if (!in) {
+        ++outside;
+        ASSERT_EQ(s.at<uint8_t>(v, u), kOutsideFill) << u << "," << v;
+      } else if (deep) {
+        ++inside;
+        ASSERT_EQ(s.at<uint8_t>(v, u), 10) << u << "," << v;
+      }
+    }
+  }
+  EXPECT_GT(outside, 100);
+  EXPECT_GT(inside, 100);
+}
+
+TEST(ImageStackTest, ValidIsTheMajorityOfInFrameLayers) {
+  const int w = 4, l = 2;
+  ImageStack stack(StackArrangement::kCircularMedian, w, l, 3);
+  const cv::Mat layer(l, w, CV_8UC1, cv::Scalar(50));
+  cv::Mat left(l, w, CV_8UC1, cv::Scalar(0));
+  left.colRange(0, 2).setTo(255);  // only the left half inside
+  stack.AddUprightLayer(layer, left);
+  cv::Mat v = stack.StackedValid();
+  EXPECT_EQ(v.at<uint8_t>(0, 0), 255);
+  EXPECT_EQ(v.at<uint8_t>(0, 3), 0);
+  stack.AddUprightLayer(layer, cv::Mat());  // 2 layers: right half 1 of 2 inside
+  v = stack.StackedValid();
+  EXPECT_EQ(v.at<uint8_t>(1, 3), 0);
+  stack.AddUprightLayer(layer, cv::Mat());  // 3 layers: 2 of 3 inside
+  v = stack.StackedValid();
+  EXPECT_EQ(v.at<uint8_t>(1, 3), 255);
+  stack.AddUprightLayer(layer, left);  // the first (left) layer leaves: 2 of 3
+  v = stack.StackedValid();
+  EXPECT_EQ(v.at<uint8_t>(1, 3), 255);
+  stack.AddUprightLayer(layer, left);  // 1 of 3 inside on the right
+  v = stack.StackedValid();
+  EXPECT_EQ(v.at<uint8_t>(1, 3), 0);
+  EXPECT_EQ(v.at<uint8_t>(1, 0), 255);
+}
+
+TEST(ImageStackTest, InFrameMaskMatchesPixelCentres) {
+  cv::Mat mask;
+  const Affine2 inside = ImageFromUprightPatch({50, 50}, 0.3, 10, 20);
+  EXPECT_TRUE(InFrameMask(inside, {10, 20}, {100, 100}, &mask));
+  const Affine2 across = ImageFromUprightPatch({2, 50}, 0.0, 10, 20);
+  ASSERT_FALSE(InFrameMask(across, {10, 20}, {100, 100}, &mask));
+  for (int v = 0; v < 20; ++v) {
+    for (int u = 0; u < 10; ++u) {
+      const cv::Point2d p = Apply(across, {u + 0.5, v + 0.5});
+      EXPECT_EQ(mask.at<uint8_t>(v, u) != 0, p.x >= 0 && p.x < 100 && p.y >= 0 && p.y < 100);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace aerostack

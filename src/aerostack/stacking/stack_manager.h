@@ -1,0 +1,242 @@
+// Image stacking for moving objects (paper Sec. 4, Figs. 1 and 4-8; METHOD.md
+// item 7): master vectors, their image stacks, and the replacement of motion
+// clusters by suitable stacks.
+//
+// A master vector is a virtual motion vector that owns one image stack. Each
+// frame, StackManager::Update():
+//  1. drops related motion vectors that are gone (their track is no longer a
+//     motion vector) and deletes masters with none left, with their stack;
+//  2. updates each master's pose: every related vector j stored, when it was
+//     associated at t0, its offset and angle relative to the master,
+//       delta_j = R(-theta_j(t0)) (p_m(t0) - p_j(t0)),
+//       dtheta_j = wrap(theta_m(t0) - theta_j(t0)),
+//     and now suggests p_j(t) + R(theta_j(t)) delta_j and theta_j(t) + dtheta_j.
+//     The master takes the component-wise median position and the circular
+//     median angle (median of the wrapped differences to the previous angle).
+//     theta_j(t) is the direction of the master's median velocity when
+//     `use_master_direction` (the paper smooths single vector directions by
+//     the cluster's), else each vector's own direction_rad. A robustness gate
+//     [GUESS] skips the layer when fewer than gate_min_vectors suggestions
+//     exist, or when their median distance to the result (MAD) exceeds
+//     gate_max_position_mad_px or gate_max_angle_mad_deg, or when the frame
+//     has no trustworthy camera motion. The master velocity is the
+//     component-wise median of its vectors' velocities;
+//  3. associates each new motion vector by k-NN voting among the associated
+//     vectors of the same motion cluster within knn_radius_px [PAPER k = 3]:
+//     most votes wins, ties go to the master of the nearest tied voter; no
+//     candidate leaves the vector unassociated (detections can pick it up). A
+//     master with max_vectors_per_master takes no more vectors. Each vector
+//     belongs to one master at most;
+//  4. with init = kmeans: for each motion cluster none of whose members is
+//     associated, k-means (x, y, w*vx, w*vy) with k = round(extent along the
+//     cluster direction / vehicle length), seeded at the quantiles along the
+//     direction; every group with >= min_vectors_per_master vectors starts a
+//     master at its median position, angle = circular median of directions;
+//  5. adds the upright stack area (width x length, centred at the master,
+//     motion direction up) as a new layer of each master that passed the gate
+//     (image_stack.h; 127 outside the frame).
+// The pose update runs before association, so that a new vector's offsets
+// are taken relative to the master's pose in the frame it joins.
+//
+// After detection, InitializeFromDetections() [PAPER: the chosen strategy]
+// starts a master for each final detection that holds no master: at the box
+// centre, velocity = median of the motion vectors inside, angle = direction of
+// the motion cluster most of them belong to (circular median of their
+// directions if none), taking all motion vectors inside (closest to the
+// centre first, at most max_vectors_per_master; they leave their previous
+// master). Existing masters are kept, never re-initialised [PAPER Fig. 5]. A
+// detection with fewer than min_vectors_per_master vectors inside starts
+// nothing. The new stack gets its first layer in the next Update().
+//
+// Suitability [PAPER Sec. 4.5] of a master's stack for motion cluster c:
+//  1. |v_m - v_c| <= velocity_tolerance_px and |wrap(theta_m - theta_c)| <=
+//     angle_tolerance_deg;
+//  2. the extended motion cluster (all four corners of c.roi) lies inside the
+//     oriented stack area;
+//  3. the master lies inside the motion cluster (c.box);
+//  4. stack height > h_min;
+// plus: a layer was added this frame (alignment robust, Sec. 4.1).
+//
+// Memory: masters are deleted with their last vector, related-vector state
+// is erased with the vector, at most max_masters masters exist, and freed
+// stacks are reused, so memory stays flat over arbitrarily long videos.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <opencv2/core/mat.hpp>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "aerostack/detection/search_patch.h"
+#include "aerostack/geometry/homography.h"
+#include "aerostack/io/detections.h"
+#include "aerostack/motion/motion_types.h"
+#include "aerostack/stacking/image_stack.h"
+
+namespace aerostack {
+
+class OptionSet;
+
+enum class StackInit { kDetections, kKMeans };
+const char* ToString(StackInit i);  // "detections", "kmeans"
+bool FromString(std::string_view text, StackInit* i);
+
+struct StackingOptions {
+  static constexpr const char* kSection = "stacking";
+
+  // Stack arrangement; the paper's best is the circular-buffer median.
+  StackArrangement arrangement = StackArrangement::kCircularMedian;
+  // Master initialisation; the paper chose "by detections" (k-means was worse).
+  StackInit init = StackInit::kDetections;
+  // H: circular buffer size in layers [PAPER 50: stationary objects and most
+  // relatively moving ones have disappeared by then].
+  int height = 50;
+  // H_min: a stack must exceed this height to replace a motion cluster [PAPER
+  // 25; smaller stacks merge objects through blur].
+  int h_min = 25;
+  // Stack area across x along the motion, px [PAPER 100 x 300, covers trucks].
+  double area_width_px = 100;
+  double area_length_px = 300;
+  // The same in metres; > 0 overrides the px values through gsd_m_per_px.
+  double area_width_m = 0;
+  double area_length_m = 0;
+  // Ground sampling distance, m/px [PAPER ~0.3]; used by the metre options.
+  double gsd_m_per_px = 0.3;
+
+  // k of the k-NN association [PAPER 3].
+  int k = 3;
+  // Neighbours farther than this do not vote, px [GUESS: one vehicle length,
+  // 5 m at 0.3 m/px].
+  double knn_radius_px = 17;
+  // Related motion vectors per master [PAPER 3...50].
+  int min_vectors_per_master = 3;
+  int max_vectors_per_master = 50;
+  // Upper bound on the number of masters (memory bound) [GUESS; the paper has
+  // < 50 per image].
+  int max_masters = 100;
+
+  // Pose update: related vector directions from the master's median velocity
+  // (true, [PAPER hint]) or each vector's own direction_rad.
+  bool use_master_direction = true;
+  // Below this median speed the direction is noise and the master keeps its
+  // previous angle, px/frame [GUESS].
+  double min_speed_for_direction_px = 0.1;
+  // Robustness gate [GUESS]: minimum suggestions, and maximum median
+  // disagreement of the suggested positions (px) and angles (deg).
+  int gate_min_vectors = 2;
+  double gate_max_position_mad_px = 1.5;
+  double gate_max_angle_mad_deg = 10;
+
+  // Suitability criterion 1 [GUESS]: 0.56 px/frame = 15 km/h at 0.3 m/px and
+  // 25 Hz (the clustering's velocity cut, METHOD.md item 3), and 20 deg.
+  double velocity_tolerance_px = 0.56;
+  double angle_tolerance_deg = 20;
+
+  // k-means initialisation [GUESS]: vehicle length along the motion (sets
+  // k), px (5 m at 0.3 m/px), and the weight of velocity against position in
+  // the feature vector, px per (px/frame) (d_pos / d_vel = 8 / 0.56).
+  double kmeans_vehicle_length_px = 17;
+  double kmeans_velocity_weight = 14;
+  int kmeans_iterations = 20;
+
+  // Stack area in px after the metre overrides (at least 1).
+  int AreaWidthPx() const;
+  int AreaLengthPx() const;
+
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+// What the manager exposes about a master (for drawing and tests).
+struct MasterInfo {
+  int id = -1;
+  cv::Point2d position;            // image px
+  double direction_rad = 0;        // motion direction = stack "up"
+  cv::Point2d velocity;            // px/frame
+  std::vector<int64_t> track_ids;  // related motion vectors, ascending
+  int stack_height = 0;
+  bool layer_added = false;  // a layer was added in the last Update()
+  Affine2 image_from_stack = Affine2(1, 0, 0, 0, 1, 0);
+};
+
+// Why a stack is not suitable for a cluster (first failed criterion).
+enum class Suitability {
+  kSuitable,
+  kNoLayerThisFrame,
+  kVelocity,        // criterion 1, speed
+  kDirection,       // criterion 1, angle
+  kClusterOutside,  // criterion 2
+  kMasterOutside,   // criterion 3
+  kTooLow,          // criterion 4
+};
+const char* ToString(Suitability s);
+
+Suitability CheckSuitability(const StackingOptions& options, const MasterInfo& master,
+                             const MotionCluster& cluster);
+
+// Milliseconds spent in the last Update() (and SuitablePatches() since).
+struct StackTimings {
+  double drop_ms = 0;
+  double pose_ms = 0;
+  double association_ms = 0;
+  double init_ms = 0;  // k-means in Update(), detections in InitializeFromDetections()
+  double layer_ms = 0;
+  double stacked_ms = 0;  // median / mean images
+};
+
+class StackManager {
+ public:
+  explicit StackManager(const StackingOptions& options);
+  ~StackManager();
+  StackManager(const StackManager&) = delete;
+  StackManager& operator=(const StackManager&) = delete;
+
+  // Per frame, before detection (steps 1-5 above). `gray` is the current
+  // frame (CV_8UC1), `motion` its motion vectors and clusters.
+  void Update(const cv::Mat& gray, const MotionFrame& motion);
+
+  // Replaces *patches by the suitable stacks for cluster `c` of `motion` (the
+  // frame of the last Update()), as upright SearchPatches: image = stacked
+  // image, valid = StackedValid(), source "stack", stack_id = master id.
+  void SuitablePatches(const MotionFrame& motion, int c, std::vector<SearchPatch>* patches);
+
+  // After detection: initialisation by detections (see above). `motion` is
+  // the frame of the last Update(). Does nothing with init = kmeans.
+  void InitializeFromDetections(const std::vector<Detection>& detections,
+                                const MotionFrame& motion);
+
+  void Reset();
+
+  const std::vector<MasterInfo>& masters() const;
+  const MasterInfo* FindMaster(int id) const;
+  // Stacked image of master `id` (empty Mat if unknown or empty stack).
+  cv::Mat StackedImage(int id);
+  // Master id of a related track, or -1.
+  int MasterOfTrack(int64_t track_id) const;
+  const StackTimings& timings() const { return timings_; }
+  const StackingOptions& options() const { return options_; }
+  // Bytes held by stacks (live and pooled) and per-track state.
+  size_t memory_bytes() const;
+  size_t tracked_links() const;
+
+ private:
+  struct Impl;
+  StackingOptions options_;
+  StackTimings timings_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The paper's Fig. 1/5 view of one master: the upright original stack area of
+// `gray` (left) beside the stacked image (right), each magnified by `zoom`,
+// with the master (cross) and its related vectors (dots) in the master's
+// colour. Returns false (and leaves *view_bgr untouched) for an unknown master
+// or an empty stack.
+bool RenderStackView(const cv::Mat& gray, const MotionFrame& motion, int master_id, int zoom,
+                     StackManager* manager, cv::Mat* view_bgr);
+
+// A distinct colour per master id (BGR).
+cv::Scalar MasterColor(int id);
+
+}  // namespace aerostack

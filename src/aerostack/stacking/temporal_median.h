@@ -1,0 +1,62 @@
+// Exact per-pixel temporal median (and mean) over a stack of uint8 layers
+// (paper Sec. 4.4.2 and Eq. 2; METHOD.md item 6).
+//
+// Median convention: the LOWER median. With h layers the result at each pixel
+// is the value of rank floor((h - 1) / 2) in ascending order (rank 24 of 50),
+// i.e. exactly what std::nth_element(v, v + (h - 1) / 2, v + h) leaves at that
+// position. We pick it over the numpy mean of the two middle values because
+//  * it is always a grey value that occurs in the buffer (no new values),
+//  * the single-pass incremental update below is only exact for one rank.
+// The two conventions differ by at most half the gap between the two middle
+// values, and only for even h.
+//
+// Layout: `count` layers of `n` pixels, layer i starting at layers + i*stride.
+// The order of the layers does not matter (a circular buffer can be passed
+// as is). count must be in [1, 255] (the counters are uint8).
+//
+// Kernels (all exact; the tests compare each with std::nth_element):
+//  * TemporalMedianBitwise: binary search of the value bit by bit from the
+//    MSB (8 passes), counting per pass the layers below the candidate:
+//      prefix = 0
+//      for b = 7..0: cand = prefix | 1<<b; if #{x < cand} <= k: prefix = cand
+//    Pixels are processed in tiles whose layers stay in L1 across the passes;
+//    the loops are plain uint8 loops that GCC autovectorises (SSE4.2).
+//  * TemporalMedianIncremental: one pass. Precondition: `median` holds the
+//    exact lower median of a buffer that differs from the current one by one
+//    layer replaced (circular buffer full) or one layer appended (not full).
+//    Then ranks move by at most one, so the new median is the old one, the
+//    largest value below it or the smallest value above it; one pass counts
+//    #{x < m}, #{x == m} and finds those two neighbours.
+//    Proof sketch (full buffer, rank k, c_lt/c_le = #{x < m}/#{x <= m}): before
+//    the change c_lt <= k < c_le; one replacement changes each count by at most
+//    one, so k < c_lt' implies c_lt' = k + 1 (rank k is the largest value
+//    below m) and k >= c_le' implies c_le' = k (rank k is the smallest value
+//    above m). Appending one layer moves k by 0 or 1 with the same bounds.
+//  * TemporalMedianNaive: std::nth_element per pixel (test oracle, bench
+//    baseline).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace aerostack {
+
+// Rank of the lower median of `count` values.
+inline int LowerMedianRank(int count) { return (count - 1) / 2; }
+
+void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t stride,
+                           uint8_t* median);
+void TemporalMedianIncremental(const uint8_t* layers, int count, size_t n, size_t stride,
+                               uint8_t* median);
+void TemporalMedianNaive(const uint8_t* layers, int count, size_t n, size_t stride,
+                         uint8_t* median);
+
+// Per-pixel running sum of the layers for the circular-buffer mean: adds
+// `added` and, if non-null, subtracts `removed`.
+void UpdateRunningSum(const uint8_t* added, const uint8_t* removed, size_t n, uint16_t* sum);
+// mean = floor(sum / count + 1/2) (round half up), for sums of at most 255
+// per layer; count in [1, 2^31).
+void MeanFromSum(const uint16_t* sum, uint32_t count, size_t n, uint8_t* mean);
+void MeanFromSum(const uint32_t* sum, uint32_t count, size_t n, uint8_t* mean);
+
+}  // namespace aerostack
