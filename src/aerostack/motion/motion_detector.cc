@@ -1,0 +1,167 @@
+#include "aerostack/motion/motion_detector.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "aerostack/util/error.h"
+#include "aerostack/util/options.h"
+#include "aerostack/util/timer.h"
+
+namespace aerostack {
+
+namespace {
+
+// Median of `values` (mean of the two middle values for an even count);
+// reorders `values`.
+double Median(std::vector<double>* values) {
+  const size_t n = values->size();
+  const auto mid = values->begin() + n / 2;
+  std::nth_element(values->begin(), mid, values->end());
+  if (n % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(values->begin(), mid));
+}
+
+double BlendDirection(double own_rad, double cluster_rad, double weight) {
+  const double x = (1.0 - weight) * std::cos(own_rad) + weight * std::cos(cluster_rad);
+  const double y = (1.0 - weight) * std::sin(own_rad) + weight * std::sin(cluster_rad);
+  if (x == 0.0 && y == 0.0) return cluster_rad;
+  return std::atan2(y, x);
+}
+
+const RegistrationOptions& Checked(const RegistrationOptions& registration,
+                                   const MotionOptions& motion, double gsd, double fps) {
+  registration.Check();
+  motion.Check();
+  if (!(std::isfinite(gsd) && gsd > 0)) {
+    throw Error(
+        fmt::format("ground sample distance must be a positive number of m/px, got {}", gsd));
+  }
+  if (!(std::isfinite(fps) && fps > 0)) {
+    throw Error(fmt::format("frame rate must be a positive number of Hz, got {}", fps));
+  }
+  CheckOption(motion.residual_frames < registration.history_frames, MotionOptions::kSection,
+              "residual_frames", motion.residual_frames,
+              "must be below registration.history_frames");
+  return registration;
+}
+
+}  // namespace
+
+MotionDetector::MotionDetector(const RegistrationOptions& registration, const MotionOptions& motion,
+                               double gsd_m_per_px, double fps)
+    : options_(motion), tracks_(Checked(registration, motion, gsd_m_per_px, fps)) {
+  const double kmh_to_px = 1.0 / 3.6 / fps / gsd_m_per_px;
+  min_speed_px_ = motion.min_speed_kmh * kmh_to_px;
+  max_speed_px_ = motion.max_speed_kmh * kmh_to_px;
+  cluster_distance_px_ = motion.cluster_distance_m / gsd_m_per_px;
+  cluster_velocity_px_ = motion.cluster_speed_kmh * kmh_to_px;
+  roi_extend_length_px_ = motion.roi_extend_length_m / gsd_m_per_px;
+  roi_extend_width_px_ = motion.roi_extend_width_m / gsd_m_per_px;
+}
+
+void MotionDetector::Reset() { tracks_.Reset(); }
+
+void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
+  AEROSTACK_CHECK(out != nullptr);
+  Stopwatch total;
+  const RegistrationResult reg = tracks_.Process(gray);
+  timings_ = {};
+  timings_.registration = tracks_.timings();
+  Stopwatch watch;
+  out->frame_index = reg.frame_index;
+  out->registered = reg.registered;
+  out->H_curr_from_prev = reg.H_curr_from_prev;
+  out->tracked_features = reg.tracked;
+  out->homography_inliers = reg.inliers;
+  out->median_residual_px = reg.median_residual_px;
+  out->stationary.clear();
+  out->vectors.clear();
+  out->clusters.clear();
+  if (reg.registered) {
+    const int n_max = std::min(options_.residual_frames, tracks_.chain_depth());
+    const double min2 = min_speed_px_ * min_speed_px_;
+    const double max2 = max_speed_px_ * max_speed_px_;
+    for (int i = 0; i < tracks_.size(); ++i) {
+      const int length = tracks_.length(i);
+      if (length < 1) continue;
+      const cv::Point2d p(tracks_.position(i));
+      if (length >= options_.min_track_frames) {
+        const int n = std::min(length, n_max);
+        const cv::Point2d mapped =
+            Apply(tracks_.H_curr_from(n), cv::Point2d(tracks_.position(i, n)));
+        const cv::Point2d v = (p - mapped) * (1.0 / n);
+        const double speed2 = v.x * v.x + v.y * v.y;
+        if (std::isfinite(speed2) && speed2 >= min2 && speed2 <= max2) {
+          MotionVector& mv = out->vectors.emplace_back();
+          mv.track_id = tracks_.id(i);
+          mv.position = p;
+          mv.velocity = v;
+          mv.direction_rad = std::atan2(v.y, v.x);
+          mv.track_length = length;
+          continue;
+        }
+      }
+      if (tracks_.inlier(i)) out->stationary.push_back(p);
+    }
+  }
+  timings_.vectors_ms = watch.ElapsedMs();
+  watch.Restart();
+  BuildClusters(gray.size(), out);
+  timings_.cluster_ms = watch.ElapsedMs();
+  timings_.total_ms = total.ElapsedMs();
+}
+
+void MotionDetector::BuildClusters(cv::Size image_size, MotionFrame* out) {
+  const int n = static_cast<int>(out->vectors.size());
+  positions_.resize(n);
+  velocities_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    positions_[i] = out->vectors[i].position;
+    velocities_[i] = out->vectors[i].velocity;
+  }
+  const int labels = linkage_.Cluster(positions_, velocities_, cluster_distance_px_,
+                                      cluster_velocity_px_, &labels_);
+  label_count_.assign(labels, 0);
+  for (int i = 0; i < n; ++i) ++label_count_[labels_[i]];
+  // Clusters keep the order of their smallest member.
+  cluster_of_label_.assign(labels, -1);
+  for (int i = 0; i < n; ++i) {
+    const int l = labels_[i];
+    if (label_count_[l] < options_.min_cluster_members) continue;
+    if (cluster_of_label_[l] < 0) {
+      cluster_of_label_[l] = static_cast<int>(out->clusters.size());
+      out->clusters.emplace_back().members.reserve(label_count_[l]);
+    }
+    out->clusters[cluster_of_label_[l]].members.push_back(i);
+    out->vectors[i].cluster = cluster_of_label_[l];
+  }
+  const Box frame{0, 0, static_cast<double>(image_size.width),
+                  static_cast<double>(image_size.height)};
+  for (MotionCluster& c : out->clusters) {
+    member_positions_.clear();
+    vx_.clear();
+    vy_.clear();
+    for (int m : c.members) {
+      member_positions_.push_back(out->vectors[m].position);
+      vx_.push_back(out->vectors[m].velocity.x);
+      vy_.push_back(out->vectors[m].velocity.y);
+    }
+    c.box = Pad(BoundingBox(member_positions_), options_.box_padding_px);
+    c.velocity = {Median(&vx_), Median(&vy_)};
+    c.direction_rad = std::atan2(c.velocity.y, c.velocity.x);
+    c.oriented = OrientedBoundingBox(member_positions_, c.direction_rad);
+    c.roi = c.oriented;
+    c.roi.length += 2.0 * roi_extend_length_px_;
+    c.roi.width += 2.0 * roi_extend_width_px_;
+    c.roi_box = Intersect(c.roi.Hull(), frame);
+    for (int m : c.members) {
+      MotionVector& v = out->vectors[m];
+      v.direction_rad =
+          BlendDirection(v.direction_rad, c.direction_rad, options_.direction_smoothing);
+    }
+  }
+}
+
+}  // namespace aerostack

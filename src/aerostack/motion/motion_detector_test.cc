@@ -1,0 +1,126 @@
+#include "aerostack/motion/motion_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "aerostack/registration/synthetic_scene.h"
+#include "aerostack/util/error.h"
+
+namespace aerostack {
+namespace {
+
+using testing::SceneVehicle;
+using testing::SyntheticScene;
+
+constexpr double kGsd = 0.3, kFps = 25.0;
+
+// Three 20x10 px cars driving at 0.3, 1 and 2 px/frame (~8, 27 and 54 km/h)
+// under a drifting, rotating camera.
+SyntheticScene CarScene() {
+  std::vector<SceneVehicle> cars = {
+      {{300, 250}, {0.3, 0.0}}, {{450, 420}, {-1.0, 0.0}}, {{560, 300}, {1.2, 1.6}}};
+  return SyntheticScene(SyntheticScene::Texture({900, 700}, 5, 2.0), {480, 360}, {0.8, -0.5}, 0.001,
+                        1.0, cars, 2);
+}
+
+Box CarBox(cv::Point2d centre, double pad) {
+  return Box{centre.x - 10 - pad, centre.y - 10 - pad, 20 + 2 * pad, 20 + 2 * pad};
+}
+
+TEST(MotionDetectorTest, FindsSlowAndFastCarsUnderCameraMotion) {
+  const SyntheticScene scene = CarScene();
+  RegistrationOptions reg;
+  reg.max_features = 3000;
+  MotionOptions motion;
+  MotionDetector detector(reg, motion, kGsd, kFps);
+  EXPECT_NEAR(detector.min_speed_px_per_frame(), 5 / 3.6 / 25 / 0.3, 1e-12);
+  EXPECT_NEAR(detector.cluster_distance_px(), 2.5 / 0.3, 1e-12);
+  MotionFrame out;
+  int spurious = 0;
+  for (int t = 0; t < 30; ++t) {
+    const auto frame = scene.Render(t);
+    detector.Process(frame.image, &out);
+    EXPECT_EQ(out.frame_index, t);
+    if (t > 0) {
+      ASSERT_TRUE(out.registered) << t;
+    }
+    for (const auto& v : out.vectors) {
+      EXPECT_TRUE(std::isfinite(v.velocity.x) && std::isfinite(v.velocity.y));
+      EXPECT_GE(v.track_length, motion.min_track_frames);
+    }
+    for (const auto& c : out.clusters) {
+      bool on_car = false;
+      for (const auto& centre : frame.vehicle_centres) on_car |= IoU(c.box, CarBox(centre, 3)) > 0;
+      spurious += !on_car;
+      ASSERT_GE(c.members.size(), 3u);
+      EXPECT_TRUE(c.roi.Contains(c.oriented.center));
+      EXPECT_NEAR(c.roi.length, c.oriented.length + 2 * 2.5 / kGsd, 1e-9);
+      EXPECT_NEAR(c.roi.width, c.oriented.width + 2 * 0.5 / kGsd, 1e-9);
+      EXPECT_GE(c.roi_box.x, 0);
+      EXPECT_LE(c.roi_box.right(), 480);
+      for (int m : c.members) {
+        EXPECT_EQ(out.vectors[m].cluster, &c - out.clusters.data());
+        EXPECT_NEAR(WrapAngle(out.vectors[m].direction_rad - c.direction_rad), 0, 1e-9);
+      }
+    }
+    if (t < 8) continue;
+    for (size_t k = 0; k < frame.vehicle_centres.size(); ++k) {
+      const Box car = CarBox(frame.vehicle_centres[k], 2);
+      const MotionCluster* found = nullptr;
+      int most_inside = 2;
+      for (const auto& c : out.clusters) {
+        int inside = 0;
+        for (int m : c.members) inside += car.Contains(out.vectors[m].position);
+        if (inside > most_inside) {
+          found = &c;
+          most_inside = inside;
+        }
+      }
+      ASSERT_NE(found, nullptr) << "car " << k << " frame " << t;
+      // Background features at the car's front and back are partly dragged
+      // along by the car, which biases the median towards slower speeds.
+      EXPECT_LT(cv::norm(found->velocity - frame.vehicle_velocities[k]), 0.25)
+          << "car " << k << " frame " << t << " " << found->velocity << " vs "
+          << frame.vehicle_velocities[k];
+    }
+  }
+  EXPECT_LE(spurious, 2);
+}
+
+TEST(MotionDetectorTest, UnregisteredFrameHasNoMotion) {
+  const SyntheticScene scene = CarScene();
+  RegistrationOptions reg;
+  reg.max_features = 1500;
+  MotionDetector detector(reg, MotionOptions{}, kGsd, kFps);
+  MotionFrame out;
+  for (int t = 0; t < 10; ++t) detector.Process(scene.Render(t).image, &out);
+  EXPECT_TRUE(out.registered);
+  EXPECT_FALSE(out.vectors.empty());
+  detector.Process(SyntheticScene::Texture({480, 360}, 77, 1.0), &out);
+  EXPECT_FALSE(out.registered);
+  EXPECT_TRUE(out.vectors.empty());
+  EXPECT_TRUE(out.clusters.empty());
+  EXPECT_TRUE(out.stationary.empty());
+  detector.Reset();
+  detector.Process(scene.Render(10).image, &out);
+  EXPECT_FALSE(out.registered);
+  detector.Process(scene.Render(11).image, &out);
+  EXPECT_TRUE(out.registered);
+  EXPECT_TRUE(out.vectors.empty());  // tracks are too young
+}
+
+TEST(MotionDetectorTest, BadArgumentsThrowErrors) {
+  RegistrationOptions reg;
+  MotionOptions motion;
+  EXPECT_THROW(MotionDetector(reg, motion, 0.0, kFps), Error);
+  EXPECT_THROW(MotionDetector(reg, motion, kGsd, std::nan("")), Error);
+  motion.residual_frames = reg.history_frames;
+  EXPECT_THROW(MotionDetector(reg, motion, kGsd, kFps), Error);
+  motion = {};
+  motion.max_speed_kmh = 1.0;
+  EXPECT_THROW(MotionDetector(reg, motion, kGsd, kFps), Error);
+}
+
+}  // namespace
+}  // namespace aerostack

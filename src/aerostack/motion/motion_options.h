@@ -1,0 +1,59 @@
+// Options of independent motion detection (paper Sec. 3.2; METHOD.md items
+// 2.3 and 3): motion vectors from multi-frame residuals of the feature tracks
+// after camera-motion compensation, single-linkage clusters on position and
+// velocity, and motion ROIs extended along the motion direction.
+//
+// Speeds are in km/h and distances in metres; they are converted to px/frame
+// and px with the ground sample distance g (m/px) and the frame rate f (Hz):
+//   v_px_per_frame = v_kmh / 3.6 / f / g,   d_px = d_m / g.
+// Values tagged [GUESS] are proposals of METHOD.md that neither the paper nor a
+// source fixes.
+#pragma once
+
+namespace aerostack {
+
+class OptionSet;
+
+struct MotionOptions {
+  static constexpr const char* kSection = "motion";
+
+  // A track is a motion vector if its residual speed is at least this
+  // (METHOD.md 2.3: 5 km/h ~ 0.2 px/frame at 0.3 m/px and 25 Hz) [GUESS]...
+  double min_speed_kmh = 5.0;
+  // ...and at most this; faster residuals are tracking errors [GUESS].
+  double max_speed_kmh = 250.0;
+  // ...and it has been tracked for at least this many frames (METHOD.md 2.3:
+  // n_min = 5) [GUESS].
+  int min_track_frames = 5;
+  // The residual velocity is measured over the last min(track length, this)
+  // frames through chained homographies; a longer baseline divides the
+  // tracking noise so that 0.2 px/frame stays well above it [GUESS]. Must be
+  // below registration.history_frames.
+  int residual_frames = 10;
+
+  // Single linkage (METHOD.md 3): vectors i and j are linked iff
+  // |p_i - p_j| <= cluster_distance_m / g and
+  // |v_i - v_j| <= cluster_speed_kmh / 3.6 / f / g.
+  // 2.5 m is about half a car length; 15 km/h exceeds the 10 km/h relative
+  // speed at which the paper's Fig. 5 still merged two cars [GUESS].
+  double cluster_distance_m = 2.5;
+  double cluster_speed_kmh = 15.0;
+  // Clusters need at least this many vectors (METHOD.md 3; the paper needs
+  // 2 for the stack alignment, masters have 3..50).
+  int min_cluster_members = 3;
+  // Padding of the cluster's axis-aligned box, px (METHOD.md 3) [GUESS].
+  double box_padding_px = 2.0;
+  // Motion ROI: the cluster's oriented box extended by this much forward and
+  // backward (0.5 L_veh, L_veh ~ 5 m) and to each side (0.25 W_veh, W_veh ~
+  // 2 m), metres (METHOD.md 3) [GUESS].
+  double roi_extend_length_m = 2.5;
+  double roi_extend_width_m = 0.5;
+  // Weight of the cluster direction in each member's direction (circular
+  // blend; 1 = the cluster's direction, METHOD.md 7.3) [GUESS].
+  double direction_smoothing = 1.0;
+
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+}  // namespace aerostack

@@ -1,0 +1,239 @@
+#include "aerostack/registration/corner_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "aerostack/util/error.h"
+#include "aerostack/util/timer.h"
+
+namespace aerostack {
+
+CornerDetector::CornerDetector(const RegistrationOptions& options) : options_(options) {
+  options_.Check();
+  cell_ = options_.min_distance_px;
+}
+
+void CornerDetector::Resize(cv::Size size) {
+  if (size == size_) return;
+  size_ = size;
+  cells_x_ = (size.width + cell_ - 1) / cell_;
+  cells_y_ = (size.height + cell_ - 1) / cell_;
+  // Stripes of about 32 pixel rows: enough work per task, scratch in cache.
+  cell_rows_per_stripe_ = std::max(1, 32 / cell_);
+  stripes_ = (cells_y_ + cell_rows_per_stripe_ - 1) / cell_rows_per_stripe_;
+  const size_t cells = static_cast<size_t>(cells_x_) * cells_y_;
+  cell_response_.assign(cells, 0.f);
+  cell_x_.assign(cells, 0);
+  cell_y_.assign(cells, 0);
+  accepted_in_cell_.assign(cells, -1);
+  track_cell_start_.assign(cells + 1, 0);
+  stripe_max_.assign(stripes_, 0.f);
+  const size_t n = static_cast<size_t>(std::max(0, size.width - 2 * options_.border_px));
+  scratch_.assign(stripes_, std::vector<float>(12 * n + 8, 0.f));
+}
+
+void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
+  const int cr0 = stripe * cell_rows_per_stripe_;
+  const int cr1 = std::min(cells_y_, cr0 + cell_rows_per_stripe_);
+  std::fill(cell_response_.begin() + static_cast<size_t>(cr0) * cells_x_,
+            cell_response_.begin() + static_cast<size_t>(cr1) * cells_x_, 0.f);
+  stripe_max_[stripe] = 0.f;
+  const int border = options_.border_px;
+  const int y0 = std::max(border, cr0 * cell_);
+  const int y1 = std::min(size_.height - border, cr1 * cell_);
+  const int xb = border;
+  const int xe = size_.width - border;
+  if (y0 >= y1 || xb >= xe) return;
+  const int n = xe - xb;
+  float* s = scratch_[stripe].data();
+  float* hxx[3] = {s, s + n, s + 2 * n};
+  float* hxy[3] = {s + 3 * n, s + 4 * n, s + 5 * n};
+  float* hyy[3] = {s + 6 * n, s + 7 * n, s + 8 * n};
+  float* gx = s + 9 * n;
+  float* gy = gx + n + 2;
+  float* resp = gy + n + 2;
+  const float k = static_cast<float>(options_.harris_k);
+  const float qmin = static_cast<float>(options_.min_roundness);
+  float best = 0.f;
+  for (int yy = y0 - 1; yy <= y1; ++yy) {
+    const uint8_t* a = gray.ptr<uint8_t>(yy - 1) + xb - 1;
+    const uint8_t* b = gray.ptr<uint8_t>(yy) + xb - 1;
+    const uint8_t* c = gray.ptr<uint8_t>(yy + 1) + xb - 1;
+    for (int j = 0; j < n + 2; ++j) {
+      const int dx = (a[j + 1] - a[j - 1]) + 2 * (b[j + 1] - b[j - 1]) + (c[j + 1] - c[j - 1]);
+      const int dy = (c[j - 1] + 2 * c[j] + c[j + 1]) - (a[j - 1] + 2 * a[j] + a[j + 1]);
+      gx[j] = static_cast<float>(dx);
+      gy[j] = static_cast<float>(dy);
+    }
+    const int slot = (yy - (y0 - 1)) % 3;
+    float* rxx = hxx[slot];
+    float* rxy = hxy[slot];
+    float* ryy = hyy[slot];
+    for (int j = 0; j < n; ++j) {
+      rxx[j] = gx[j] * gx[j] + gx[j + 1] * gx[j + 1] + gx[j + 2] * gx[j + 2];
+      rxy[j] = gx[j] * gy[j] + gx[j + 1] * gy[j + 1] + gx[j + 2] * gy[j + 2];
+      ryy[j] = gy[j] * gy[j] + gy[j + 1] * gy[j + 1] + gy[j + 2] * gy[j + 2];
+    }
+    if (yy < y0 + 1) continue;
+    const int y = yy - 1;
+    for (int j = 0; j < n; ++j) {
+      const float sxx = hxx[0][j] + hxx[1][j] + hxx[2][j];
+      const float sxy = hxy[0][j] + hxy[1][j] + hxy[2][j];
+      const float syy = hyy[0][j] + hyy[1][j] + hyy[2][j];
+      const float det = sxx * syy - sxy * sxy;
+      const float tr = sxx + syy;
+      const float r = det - k * tr * tr;
+      const bool ok = r > 0.f && 4.f * det >= qmin * tr * tr;
+      resp[j] = ok ? r : 0.f;
+    }
+    const int cy = y / cell_;
+    float* row_response = cell_response_.data() + static_cast<size_t>(cy) * cells_x_;
+    int32_t* row_x = cell_x_.data() + static_cast<size_t>(cy) * cells_x_;
+    int32_t* row_y = cell_y_.data() + static_cast<size_t>(cy) * cells_x_;
+    for (int x = xb; x < xe;) {
+      const int cx = x / cell_;
+      const int x_end = std::min(xe, (cx + 1) * cell_);
+      float m = row_response[cx];
+      int mx = -1;
+      for (; x < x_end; ++x) {
+        if (resp[x - xb] > m) {
+          m = resp[x - xb];
+          mx = x;
+        }
+      }
+      if (mx >= 0) {
+        row_response[cx] = m;
+        row_x[cx] = mx;
+        row_y[cx] = y;
+        best = std::max(best, m);
+      }
+    }
+  }
+  stripe_max_[stripe] = best;
+}
+
+void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
+  cv::parallel_for_(
+      cv::Range(0, stripes_),
+      [&](const cv::Range& r) {
+        for (int s = r.start; s < r.end; ++s) ProcessStripe(gray, s);
+      },
+      stripes_);
+}
+
+void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>& existing,
+                            int max_new, std::vector<cv::Point2f>* corners, bool refine) {
+  AEROSTACK_CHECK(gray.type() == CV_8UC1 && corners != nullptr);
+  timings_ = {};
+  if (max_new <= 0 || gray.cols <= 2 * options_.border_px || gray.rows <= 2 * options_.border_px) {
+    return;
+  }
+  Stopwatch watch;
+  Resize(gray.size());
+  ComputeCellMaxima(gray);
+  timings_.response_ms = watch.ElapsedMs();
+  watch.Restart();
+
+  const float global_max = *std::max_element(stripe_max_.begin(), stripe_max_.end());
+  if (!(global_max > 0.f)) return;
+  const float threshold = static_cast<float>(options_.quality_level) * global_max;
+
+  // Bucket the live tracks by cell (counting sort).
+  const int cells = cells_x_ * cells_y_;
+  std::fill(track_cell_start_.begin(), track_cell_start_.end(), 0);
+  auto cell_of = [&](float x, float y) -> int {
+    if (!(x >= 0.f && y >= 0.f && x < size_.width && y < size_.height)) return -1;
+    return (static_cast<int>(y) / cell_) * cells_x_ + static_cast<int>(x) / cell_;
+  };
+  for (const auto& p : existing) {
+    const int c = cell_of(p.x, p.y);
+    if (c >= 0) ++track_cell_start_[c + 1];
+  }
+  for (int c = 0; c < cells; ++c) track_cell_start_[c + 1] += track_cell_start_[c];
+  track_order_.resize(track_cell_start_[cells]);
+  {
+    std::vector<int32_t>& fill = accepted_in_cell_;  // reused as a cursor, reset below
+    for (int c = 0; c < cells; ++c) fill[c] = track_cell_start_[c];
+    for (size_t i = 0; i < existing.size(); ++i) {
+      const int c = cell_of(existing[i].x, existing[i].y);
+      if (c >= 0) track_order_[fill[c]++] = static_cast<int32_t>(i);
+    }
+    std::fill(fill.begin(), fill.end(), -1);
+  }
+
+  candidates_.clear();
+  for (int c = 0; c < cells; ++c) {
+    if (cell_response_[c] > threshold) candidates_.push_back({cell_response_[c], c});
+  }
+  auto stronger = [](const Candidate& a, const Candidate& b) {
+    return a.response > b.response || (a.response == b.response && a.cell < b.cell);
+  };
+  const float md = static_cast<float>(options_.min_distance_px);
+  const float md2 = md * md;
+  fresh_.clear();
+  size_t begin = 0;
+  while (static_cast<int>(fresh_.size()) < max_new && begin < candidates_.size()) {
+    // Sort only the part that the greedy pass is likely to need.
+    const size_t want = std::max<size_t>(64, 2 * static_cast<size_t>(max_new - fresh_.size()));
+    const size_t end = std::min(candidates_.size(), begin + want);
+    if (end < candidates_.size()) {
+      std::nth_element(candidates_.begin() + begin, candidates_.begin() + end, candidates_.end(),
+                       stronger);
+    }
+    std::sort(candidates_.begin() + begin, candidates_.begin() + end, stronger);
+    for (size_t i = begin; i < end && static_cast<int>(fresh_.size()) < max_new; ++i) {
+      const int c = candidates_[i].cell;
+      const float px = static_cast<float>(cell_x_[c]);
+      const float py = static_cast<float>(cell_y_[c]);
+      const int cx = c % cells_x_;
+      const int cy = c / cells_x_;
+      bool free = true;
+      for (int ny = std::max(0, cy - 1); free && ny <= std::min(cells_y_ - 1, cy + 1); ++ny) {
+        for (int nx = std::max(0, cx - 1); free && nx <= std::min(cells_x_ - 1, cx + 1); ++nx) {
+          const int nc = ny * cells_x_ + nx;
+          for (int t = track_cell_start_[nc]; t < track_cell_start_[nc + 1]; ++t) {
+            const cv::Point2f& q = existing[track_order_[t]];
+            if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) {
+              free = false;
+              break;
+            }
+          }
+          const int a = accepted_in_cell_[nc];
+          if (free && a >= 0) {
+            const cv::Point2f& q = fresh_[a];
+            if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) free = false;
+          }
+        }
+      }
+      if (!free) continue;
+      accepted_in_cell_[c] = static_cast<int32_t>(fresh_.size());
+      fresh_.emplace_back(px, py);
+    }
+    begin = end;
+  }
+  for (const auto& p : fresh_) accepted_in_cell_[cell_of(p.x, p.y)] = -1;
+  timings_.select_ms = watch.ElapsedMs();
+  watch.Restart();
+
+  if (!refine) {
+    corners->insert(corners->end(), fresh_.begin(), fresh_.end());
+    return;
+  }
+  if (!fresh_.empty()) {
+    const int hw = options_.subpix_half_window;
+    cv::cornerSubPix(gray, fresh_, cv::Size(hw, hw), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                      options_.subpix_iterations, options_.subpix_epsilon));
+    const float max_x = static_cast<float>(size_.width - 1);
+    const float max_y = static_cast<float>(size_.height - 1);
+    for (auto& p : fresh_) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+      corners->emplace_back(std::clamp(p.x, 0.f, max_x), std::clamp(p.y, 0.f, max_y));
+    }
+  }
+  timings_.subpix_ms = watch.ElapsedMs();
+}
+
+}  // namespace aerostack

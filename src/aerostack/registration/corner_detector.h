@@ -1,0 +1,77 @@
+// Förstner-Harris corner detection with subpixel refinement (paper Sec. 3.2,
+// refs 44/45; METHOD.md item 2.1).
+//
+// Per pixel the structure tensor M = sum_3x3 [gx^2, gx gy; gx gy, gy^2] of
+// Sobel gradients gives the Harris response R = det M - k (tr M)^2 and the
+// Förstner roundness q = 4 det M / (tr M)^2. The image is split into square
+// cells of side min_distance_px; each cell keeps its strongest pixel with
+// R >= quality_level * max R and q >= min_roundness. Cells are then taken in
+// order of decreasing response (greedy non-maximum suppression, as in
+// cv::goodFeaturesToTrack) while the candidate keeps min_distance_px to every
+// accepted corner and to every live track, and the survivors are refined with
+// cv::cornerSubPix (Förstner's point closest to all edge lines).
+//
+// Speed: response, roundness and cell maxima are computed in one fused pass
+// over horizontal stripes (cv::parallel_for_) whose scratch rows stay in
+// cache; all buffers live across frames, so no per-frame page faults.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+#include <vector>
+
+#include "aerostack/registration/registration_options.h"
+
+namespace aerostack {
+
+struct CornerTimings {
+  double response_ms = 0;  // fused gradient / tensor / response / cell maxima pass
+  double select_ms = 0;    // masking by live tracks and greedy suppression
+  double subpix_ms = 0;    // cv::cornerSubPix
+};
+
+class CornerDetector {
+ public:
+  explicit CornerDetector(const RegistrationOptions& options);
+
+  // Detects up to `max_new` corners in `gray` (CV_8UC1) that keep
+  // min_distance_px from each other and from every point of `existing`, and
+  // appends their subpixel positions to *corners (strongest first). With
+  // refine = false the integer pixel positions are appended instead.
+  void Detect(const cv::Mat& gray, const std::vector<cv::Point2f>& existing, int max_new,
+              std::vector<cv::Point2f>* corners, bool refine = true);
+
+  const CornerTimings& timings() const { return timings_; }
+
+ private:
+  struct Candidate {
+    float response;
+    int32_t cell;
+  };
+  void Resize(cv::Size size);
+  void ComputeCellMaxima(const cv::Mat& gray);
+  void ProcessStripe(const cv::Mat& gray, int stripe);
+
+  RegistrationOptions options_;
+  cv::Size size_;
+  int cell_ = 4;
+  int cells_x_ = 0, cells_y_ = 0;
+  int cell_rows_per_stripe_ = 8;
+  int stripes_ = 0;
+  // Per cell: best response (0 = none) and its pixel.
+  std::vector<float> cell_response_;
+  std::vector<int32_t> cell_x_, cell_y_;
+  std::vector<float> stripe_max_;
+  // Per stripe scratch: 3 ring rows of horizontally summed tensor entries,
+  // one gradient row pair and one response row.
+  std::vector<std::vector<float>> scratch_;
+  // Live tracks bucketed by cell (CSR), accepted corner per cell (-1 none).
+  std::vector<int32_t> track_cell_start_, track_order_;
+  std::vector<int32_t> accepted_in_cell_;
+  std::vector<Candidate> candidates_;
+  std::vector<cv::Point2f> fresh_;
+  CornerTimings timings_;
+};
+
+}  // namespace aerostack

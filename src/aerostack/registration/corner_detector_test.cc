@@ -1,0 +1,157 @@
+#include "aerostack/registration/corner_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace aerostack {
+namespace {
+
+// Smoothed random texture: many corners of all strengths.
+cv::Mat Texture(cv::Size size, int seed) {
+  cv::Mat noise(size, CV_8UC1);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::Mat smooth;
+  cv::GaussianBlur(noise, smooth, cv::Size(0, 0), 1.5);
+  cv::normalize(smooth, smooth, 0, 255, cv::NORM_MINMAX);
+  return smooth;
+}
+
+// Independent oracle of the Harris response and Förstner roundness with
+// OpenCV's Sobel and an unnormalised 3x3 box filter.
+void OracleResponse(const cv::Mat& gray, double k, cv::Mat* response, cv::Mat* roundness) {
+  cv::Mat gx, gy;
+  cv::Sobel(gray, gx, CV_64F, 1, 0, 3);
+  cv::Sobel(gray, gy, CV_64F, 0, 1, 3);
+  cv::Mat xx, xy, yy;
+  cv::boxFilter(gx.mul(gx), xx, CV_64F, cv::Size(3, 3), cv::Point(-1, -1), false);
+  cv::boxFilter(gx.mul(gy), xy, CV_64F, cv::Size(3, 3), cv::Point(-1, -1), false);
+  cv::boxFilter(gy.mul(gy), yy, CV_64F, cv::Size(3, 3), cv::Point(-1, -1), false);
+  cv::Mat det = xx.mul(yy) - xy.mul(xy);
+  cv::Mat tr = xx + yy;
+  *response = det - k * tr.mul(tr);
+  *roundness = 4 * det / (tr.mul(tr) + 1e-12);
+}
+
+TEST(CornerDetectorTest, SelectionKeepsDistancesThresholdAndCellMaxima) {
+  RegistrationOptions options;
+  const cv::Mat gray = Texture({320, 240}, 7);
+  std::vector<cv::Point2f> existing = {{100.f, 100.f}, {200.5f, 50.25f}, {33.f, 170.f}};
+  CornerDetector detector(options);
+  std::vector<cv::Point2f> corners;
+  detector.Detect(gray, existing, 400, &corners, /*refine=*/false);
+  ASSERT_EQ(corners.size(), 400u);
+
+  cv::Mat response, roundness;
+  OracleResponse(gray, options.harris_k, &response, &roundness);
+  double max_response = 0;
+  const int b = options.border_px;
+  cv::minMaxLoc(response(cv::Rect(b, b, gray.cols - 2 * b, gray.rows - 2 * b)), nullptr,
+                &max_response);
+  const double md = options.min_distance_px;
+  for (size_t i = 0; i < corners.size(); ++i) {
+    const cv::Point2f p = corners[i];
+    const int x = static_cast<int>(p.x), y = static_cast<int>(p.y);
+    EXPECT_GE(x, b);
+    EXPECT_LT(x, gray.cols - b);
+    const double r = response.at<double>(y, x);
+    EXPECT_GE(r, options.quality_level * max_response * (1 - 1e-5));
+    EXPECT_GE(roundness.at<double>(y, x), options.min_roundness - 1e-5);
+    for (size_t j = i + 1; j < corners.size(); ++j) {
+      EXPECT_GE(cv::norm(corners[j] - p), md) << i << " " << j;
+    }
+    for (const auto& e : existing) EXPECT_GE(cv::norm(e - p), md);
+    // Strongest pixel of its cell (ties aside).
+    const int cx = x / options.min_distance_px * options.min_distance_px;
+    const int cy = y / options.min_distance_px * options.min_distance_px;
+    for (int yy = std::max(cy, b); yy < std::min(cy + options.min_distance_px, gray.rows - b); ++yy)
+      for (int xx = std::max(cx, b); xx < std::min(cx + options.min_distance_px, gray.cols - b);
+           ++xx) {
+        if (roundness.at<double>(yy, xx) < options.min_roundness) continue;
+        EXPECT_LE(response.at<double>(yy, xx), r * (1 + 1e-5) + 1e-3);
+      }
+  }
+  // Strongest first.
+  for (size_t i = 1; i < corners.size(); ++i) {
+    EXPECT_GE(response.at<double>(corners[i - 1]) * (1 + 1e-5) + 1e-3,
+              response.at<double>(corners[i]));
+  }
+}
+
+TEST(CornerDetectorTest, SubpixelCornersOfBlurredSquares) {
+  // Squares covering pixels [x0, x0 + 20) have their corners at x0 - 0.5 in
+  // OpenCV's pixel-centre coordinates.
+  cv::Mat img(200, 300, CV_8UC1, cv::Scalar(40));
+  std::vector<cv::Point2d> truth;
+  for (int i = 0; i < 3; ++i) {
+    const int x0 = 40 + 80 * i, y0 = 60 + 20 * i;
+    cv::rectangle(img, cv::Rect(x0, y0, 20, 20), cv::Scalar(200), cv::FILLED);
+    for (int dx : {0, 20})
+      for (int dy : {0, 20}) truth.emplace_back(x0 + dx - 0.5, y0 + dy - 0.5);
+  }
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 0.8);
+  RegistrationOptions options;
+  options.min_roundness = 0.0;
+  CornerDetector detector(options);
+  std::vector<cv::Point2f> corners;
+  detector.Detect(img, {}, 100, &corners);
+  // The Förstner estimate of a blurred corner in a 5x5 window is biased
+  // towards the inside by ~0.2 px per axis, the same in every frame.
+  for (const auto& t : truth) {
+    double best = 1e9;
+    for (const auto& c : corners) best = std::min(best, cv::norm(cv::Point2d(c) - t));
+    EXPECT_LT(best, 0.35) << t;
+  }
+  // Equivariance, which tracking relies on: a subpixel shift of the image
+  // shifts every corner by the same amount.
+  const cv::Point2d shift(0.4, -0.3);
+  cv::Mat moved;
+  cv::warpAffine(img, moved, cv::Matx23d(1, 0, shift.x, 0, 1, shift.y), img.size(), cv::INTER_CUBIC,
+                 cv::BORDER_REPLICATE);
+  std::vector<cv::Point2f> reference, shifted;
+  cv::Mat img_cubic;
+  cv::warpAffine(img, img_cubic, cv::Matx23d(1, 0, 0, 0, 1, 0), img.size(), cv::INTER_CUBIC,
+                 cv::BORDER_REPLICATE);
+  detector.Detect(img_cubic, {}, 100, &reference);
+  detector.Detect(moved, {}, 100, &shifted);
+  int matched = 0;
+  for (const auto& r : reference) {
+    double best = 1e9;
+    for (const auto& c : shifted)
+      best = std::min(best, cv::norm(cv::Point2d(c) - cv::Point2d(r) - shift));
+    if (best < 0.5) {
+      ++matched;
+      EXPECT_LT(best, 0.1) << r;
+    }
+  }
+  EXPECT_GE(matched, 12);
+}
+
+TEST(CornerDetectorTest, FlatImageAndTinyImageGiveNoCorners) {
+  RegistrationOptions options;
+  CornerDetector detector(options);
+  std::vector<cv::Point2f> corners;
+  detector.Detect(cv::Mat(100, 100, CV_8UC1, cv::Scalar(128)), {}, 50, &corners);
+  EXPECT_TRUE(corners.empty());
+  detector.Detect(Texture({12, 12}, 3), {}, 50, &corners);
+  EXPECT_TRUE(corners.empty());
+}
+
+TEST(CornerDetectorTest, RoundnessFilterDropsEdgeLikeCorners) {
+  RegistrationOptions loose, strict;
+  loose.min_roundness = 0.0;
+  strict.min_roundness = 0.9;
+  const cv::Mat gray = Texture({200, 200}, 11);
+  std::vector<cv::Point2f> a, b;
+  CornerDetector(loose).Detect(gray, {}, 100000, &a, false);
+  CornerDetector(strict).Detect(gray, {}, 100000, &b, false);
+  EXPECT_LT(b.size(), a.size());
+  cv::Mat response, roundness;
+  OracleResponse(gray, strict.harris_k, &response, &roundness);
+  for (const auto& p : b) EXPECT_GE(roundness.at<double>(p), 0.9 - 1e-5);
+}
+
+}  // namespace
+}  // namespace aerostack

@@ -1,0 +1,131 @@
+#include "aerostack/registration/homography_estimator.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+namespace aerostack {
+
+bool IsPlausibleHomography(const RegistrationOptions& options, const Homography& H_in,
+                           cv::Size image_size, std::string* why) {
+  auto fail = [why](std::string reason) {
+    if (why != nullptr) *why = std::move(reason);
+    return false;
+  };
+  for (int i = 0; i < 9; ++i) {
+    if (!std::isfinite(H_in.val[i])) return fail("homography is not finite");
+  }
+  if (!(std::fabs(H_in(2, 2)) > 1e-12)) return fail("homography has h33 = 0");
+  const Homography H = H_in * (1.0 / H_in(2, 2));
+  const double perspective =
+      std::fabs(H(2, 0)) * image_size.width + std::fabs(H(2, 1)) * image_size.height;
+  if (perspective > options.max_perspective) {
+    return fail(fmt::format("perspective {:.4f} > {}", perspective, options.max_perspective));
+  }
+  // Jacobian of the mapping at the image centre.
+  const double x = 0.5 * image_size.width, y = 0.5 * image_size.height;
+  const double w = H(2, 0) * x + H(2, 1) * y + 1.0;
+  if (!(w > 1e-6)) return fail("image centre maps behind the camera");
+  const double u = (H(0, 0) * x + H(0, 1) * y + H(0, 2)) / w;
+  const double v = (H(1, 0) * x + H(1, 1) * y + H(1, 2)) / w;
+  const double a = (H(0, 0) - u * H(2, 0)) / w, b = (H(0, 1) - u * H(2, 1)) / w;
+  const double c = (H(1, 0) - v * H(2, 0)) / w, d = (H(1, 1) - v * H(2, 1)) / w;
+  const double det = a * d - b * c;
+  if (!(det > 0)) return fail("homography flips the image");
+  // Singular values of [a b; c d] in closed form.
+  const double e = 0.5 * (a + d), f = 0.5 * (a - d), g = 0.5 * (c + b), h = 0.5 * (c - b);
+  const double q = std::hypot(e, h), r = std::hypot(f, g);
+  const double s1 = q + r, s2 = q - r;
+  if (!(s2 > 1e-9)) return fail("homography is degenerate");
+  if (s1 > 1.0 + options.max_scale_change || s2 < 1.0 - options.max_scale_change) {
+    return fail(fmt::format("scale change {:.4f}..{:.4f} outside 1 +- {}", s2, s1,
+                            options.max_scale_change));
+  }
+  if (s1 / s2 - 1.0 > options.max_anisotropy) {
+    return fail(fmt::format("anisotropy {:.4f} > {}", s1 / s2 - 1.0, options.max_anisotropy));
+  }
+  return true;
+}
+
+HomographyEstimate EstimateHomography(const RegistrationOptions& options,
+                                      const std::vector<cv::Point2f>& prev,
+                                      const std::vector<cv::Point2f>& curr, cv::Size image_size,
+                                      std::vector<uchar>* inlier_mask) {
+  HomographyEstimate est;
+  est.correspondences = static_cast<int>(std::min(prev.size(), curr.size()));
+  if (inlier_mask != nullptr) inlier_mask->assign(est.correspondences, 0);
+  if (est.correspondences < std::max(4, options.min_inliers)) {
+    est.failure = fmt::format("too few correspondences ({} < {})", est.correspondences,
+                              std::max(4, options.min_inliers));
+    return est;
+  }
+  cv::Mat prev_mat(est.correspondences, 1, CV_32FC2, const_cast<cv::Point2f*>(prev.data()));
+  cv::Mat curr_mat(est.correspondences, 1, CV_32FC2, const_cast<cv::Point2f*>(curr.data()));
+  const int method = options.method == HomographyMethod::kMagsac ? cv::USAC_MAGSAC : cv::RANSAC;
+  cv::theRNG().state = static_cast<uint64_t>(options.seed) * 2654435761u + 1u;
+  cv::Mat H_mat;
+  try {
+    H_mat = cv::findHomography(prev_mat, curr_mat, method, options.ransac_threshold_px,
+                               cv::noArray(), options.ransac_iterations, options.ransac_confidence);
+  } catch (const cv::Exception&) {
+    H_mat.release();
+  }
+  if (H_mat.empty() || H_mat.type() != CV_64F) {
+    est.failure = "robust fit found no homography (degenerate configuration)";
+    return est;
+  }
+  Homography H;
+  for (int i = 0; i < 9; ++i) H.val[i] = H_mat.at<double>(i / 3, i % 3);
+  if (!IsPlausibleHomography(options, H, image_size, &est.failure)) return est;
+  H = H * (1.0 / H(2, 2));
+
+  // Inliers of the final (refined) H, their residuals and spread.
+  const double thr2 = options.ransac_threshold_px * options.ransac_threshold_px;
+  std::vector<float> residuals;
+  residuals.reserve(est.correspondences);
+  float min_x = 1e30f, max_x = -1e30f, min_y = 1e30f, max_y = -1e30f;
+  for (int i = 0; i < est.correspondences; ++i) {
+    const double x = prev[i].x, y = prev[i].y;
+    const double w = H(2, 0) * x + H(2, 1) * y + H(2, 2);
+    if (!(std::fabs(w) > 1e-12)) continue;
+    const double u = (H(0, 0) * x + H(0, 1) * y + H(0, 2)) / w - curr[i].x;
+    const double v = (H(1, 0) * x + H(1, 1) * y + H(1, 2)) / w - curr[i].y;
+    const double e2 = u * u + v * v;
+    if (!(e2 <= thr2)) continue;
+    residuals.push_back(static_cast<float>(std::sqrt(e2)));
+    if (inlier_mask != nullptr) (*inlier_mask)[i] = 1;
+    min_x = std::min(min_x, curr[i].x);
+    max_x = std::max(max_x, curr[i].x);
+    min_y = std::min(min_y, curr[i].y);
+    max_y = std::max(max_y, curr[i].y);
+  }
+  est.inliers = static_cast<int>(residuals.size());
+  auto reject = [&](std::string why) {
+    est.failure = std::move(why);
+    if (inlier_mask != nullptr) inlier_mask->assign(est.correspondences, 0);
+    return est;
+  };
+  if (est.inliers < options.min_inliers) {
+    return reject(fmt::format("too few inliers ({} < {})", est.inliers, options.min_inliers));
+  }
+  if (est.inliers < options.min_inlier_ratio * est.correspondences) {
+    return reject(fmt::format("inlier ratio {:.3f} < {}",
+                              static_cast<double>(est.inliers) / est.correspondences,
+                              options.min_inlier_ratio));
+  }
+  if (max_x - min_x < options.min_inlier_spread * image_size.width ||
+      max_y - min_y < options.min_inlier_spread * image_size.height) {
+    return reject("inliers cover too small a part of the image (degenerate)");
+  }
+  const auto mid = residuals.begin() + residuals.size() / 2;
+  std::nth_element(residuals.begin(), mid, residuals.end());
+  est.median_residual_px = *mid;
+  est.H_curr_from_prev = H;
+  est.success = true;
+  return est;
+}
+
+}  // namespace aerostack

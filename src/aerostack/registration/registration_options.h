@@ -1,0 +1,104 @@
+// Options of image registration (paper Sec. 3.2; METHOD.md item 2):
+// Förstner-Harris corners with subpixel refinement, pyramidal KLT tracking
+// with a forward-backward check, and a robust frame-to-frame homography
+//   x_curr = H_curr_from_prev * x_prev.
+//
+// Defaults follow METHOD.md item 2 where it fixes them; values tagged [GUESS]
+// are proposals that neither the paper nor a source pins down.
+#pragma once
+
+#include <string_view>
+
+namespace aerostack {
+
+class OptionSet;
+
+// Robust estimator for the frame-to-frame homography.
+enum class HomographyMethod {
+  kRansac,  // cv::RANSAC (Fischler & Bolles, the paper's ref 47)
+  kMagsac,  // cv::USAC_MAGSAC (OpenCV's USAC framework)
+};
+const char* ToString(HomographyMethod m);
+bool FromString(std::string_view text, HomographyMethod* m);
+
+struct RegistrationOptions {
+  static constexpr const char* kSection = "registration";
+
+  // --- Corners (METHOD.md 2.1) ---
+  // Number of live feature tracks kept per frame; new corners are detected
+  // only to fill up to this count. The paper tracks ~20,000 at full
+  // resolution; 6,000 is the default because it keeps the whole motion stage
+  // within 25 ms per 1920x1080 frame on two cores (bench/motion_bench.cc)
+  // while a 10x20 px car still carries several features.
+  int max_features = 6000;
+  // Minimum distance between corners and between a new corner and a live
+  // track, px (METHOD.md: 4). Also the cell size of the detection grid.
+  int min_distance_px = 4;
+  // Harris k in R = det M - k (tr M)^2 (METHOD.md: 0.04).
+  double harris_k = 0.04;
+  // Corners need R >= quality_level * max R of the frame (METHOD.md: 0.001,
+  // low on purpose so that many features are found).
+  double quality_level = 0.001;
+  // Förstner roundness q = 4 det M / (tr M)^2 in [0, 1]; corners with a
+  // smaller q are dropped (ip_fop default 0.3; 0 disables the filter).
+  double min_roundness = 0.3;
+  // Corners closer than this to the image border are not detected, px
+  // [GUESS: a KLT window must fit inside the image].
+  int border_px = 8;
+  // cornerSubPix half window (2 -> 5x5), iterations and epsilon (METHOD.md).
+  int subpix_half_window = 2;
+  int subpix_iterations = 20;
+  double subpix_epsilon = 0.01;
+
+  // --- KLT (METHOD.md 2.2) ---
+  // LK window side, px (METHOD.md: 11; objects are small, 21 would straddle
+  // object and background).
+  int lk_window = 11;
+  // Pyramid levels above the full-resolution image (METHOD.md: 3).
+  int lk_levels = 3;
+  int lk_iterations = 20;
+  double lk_epsilon = 0.03;
+  // Minimum eigenvalue of the LK normal matrix (OpenCV default 1e-4).
+  double lk_min_eigen = 1e-4;
+  // Forward-backward error limit, px (METHOD.md: 0.5).
+  double max_fb_error_px = 0.5;
+  // Predict each track's position with the previous frame's homography
+  // (constant camera motion) as the LK start [GUESS: helps low frame rates].
+  bool predict_motion = true;
+  // Positions kept per track (>= the motion stage's residual frames + 1).
+  int history_frames = 16;
+
+  // --- Homography (METHOD.md 2.3) ---
+  HomographyMethod method = HomographyMethod::kRansac;
+  // Inlier threshold of the robust fit, px (METHOD.md: 1.0).
+  double ransac_threshold_px = 1.0;
+  int ransac_iterations = 2000;
+  double ransac_confidence = 0.995;
+  // Seed of the robust estimator's random sampling (determinism).
+  int seed = 1;
+  // Failure criteria: a frame is unregistered if fewer inliers than this...
+  int min_inliers = 30;
+  // ...or a smaller inlier fraction of the tracked features [GUESS]...
+  double min_inlier_ratio = 0.2;
+  // ...or the inliers' bounding box spans less than this fraction of the
+  // image width or height (degenerate configuration) [GUESS]...
+  double min_inlier_spread = 0.15;
+  // ...or the transform is implausible for one frame step [GUESS]: the
+  // singular values s1 >= s2 of the linear part must lie in
+  // [1 - max_scale_change, 1 + max_scale_change], s1/s2 - 1 (anisotropy,
+  // i.e. shear) must not exceed max_anisotropy, and the perspective terms
+  // must change the homogeneous scale by at most max_perspective across the
+  // image (|h31| w + |h32| h, with h33 = 1).
+  double max_scale_change = 0.25;
+  double max_anisotropy = 0.1;
+  double max_perspective = 0.05;
+
+  // Worker threads for this stage: 0 = OpenCV's setting (all cores), n > 0 =
+  // n threads while the stage runs.
+  int threads = 0;
+
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+}  // namespace aerostack

@@ -1,0 +1,176 @@
+#include "aerostack/registration/track_manager.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "aerostack/util/error.h"
+#include "aerostack/util/timer.h"
+
+namespace aerostack {
+
+void ApplyThreadSetting(int threads) {
+  if (threads > 0 && cv::getNumThreads() != threads) cv::setNumThreads(threads);
+}
+
+TrackManager::TrackManager(const RegistrationOptions& options)
+    : options_(options), hist_len_(options.history_frames), corners_(options) {
+  options_.Check();
+  chain_.assign(hist_len_, Homography::eye());
+}
+
+void TrackManager::DropAllTracks() {
+  ids_.clear();
+  lengths_.clear();
+  history_.clear();
+  inlier_.clear();
+  curr_.clear();
+  chain_depth_ = 0;
+  last_registered_ = false;
+  last_H_ = Homography::eye();
+}
+
+void TrackManager::Reset() {
+  DropAllTracks();
+  has_prev_ = false;
+}
+
+void TrackManager::StartTracks(const cv::Mat& gray) {
+  fresh_.clear();
+  corners_.Detect(gray, curr_, options_.max_features - size(), &fresh_);
+  for (const auto& p : fresh_) {
+    ids_.push_back(next_id_++);
+    lengths_.push_back(0);
+    history_.resize(history_.size() + hist_len_, p);
+    inlier_.push_back(0);
+    curr_.push_back(p);
+  }
+}
+
+RegistrationResult TrackManager::Process(const cv::Mat& gray) {
+  AEROSTACK_CHECK_MSG(!gray.empty() && gray.type() == CV_8UC1,
+                      "TrackManager::Process needs a non-empty CV_8UC1 image");
+  ApplyThreadSetting(options_.threads);
+  timings_ = {};
+  Stopwatch total, watch;
+  RegistrationResult result;
+  result.frame_index = ++frame_index_;
+  if (has_prev_ && gray.size() != size_) Reset();
+  size_ = gray.size();
+
+  const cv::Size win(options_.lk_window, options_.lk_window);
+  cv::buildOpticalFlowPyramid(gray, pyr_curr_, win, options_.lk_levels, true,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  timings_.pyramid_ms = watch.ElapsedMs();
+
+  if (has_prev_ && curr_.empty()) result.failure = "no live tracks";
+  if (has_prev_ && !curr_.empty()) {
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                    options_.lk_iterations, options_.lk_epsilon);
+    const int n = size();
+    prev_pts_ = curr_;
+    fwd_pts_.resize(n);
+    const bool predict = options_.predict_motion && last_registered_;
+    for (int i = 0; i < n; ++i) {
+      if (predict) {
+        const cv::Point2d q = Apply(last_H_, cv::Point2d(prev_pts_[i]));
+        fwd_pts_[i] = std::isfinite(q.x) && std::isfinite(q.y)
+                          ? cv::Point2f(static_cast<float>(q.x), static_cast<float>(q.y))
+                          : prev_pts_[i];
+      } else {
+        fwd_pts_[i] = prev_pts_[i];
+      }
+    }
+    watch.Restart();
+    cv::calcOpticalFlowPyrLK(pyr_prev_, pyr_curr_, prev_pts_, fwd_pts_, fwd_status_, cv::noArray(),
+                             win, options_.lk_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
+                             options_.lk_min_eigen);
+    timings_.lk_forward_ms = watch.ElapsedMs();
+    watch.Restart();
+    back_pts_ = prev_pts_;
+    cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, fwd_pts_, back_pts_, back_status_, cv::noArray(),
+                             win, options_.lk_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
+                             options_.lk_min_eigen);
+    timings_.lk_backward_ms = watch.ElapsedMs();
+
+    watch.Restart();
+    const float max_fb2 = static_cast<float>(options_.max_fb_error_px * options_.max_fb_error_px);
+    const float max_x = static_cast<float>(size_.width - 1);
+    const float max_y = static_cast<float>(size_.height - 1);
+    good_index_.clear();
+    good_prev_.clear();
+    good_curr_.clear();
+    for (int i = 0; i < n; ++i) {
+      if (!fwd_status_[i] || !back_status_[i]) continue;
+      const cv::Point2f& p = fwd_pts_[i];
+      if (!(p.x >= 0.f && p.y >= 0.f && p.x <= max_x && p.y <= max_y)) continue;
+      const cv::Point2f d = back_pts_[i] - prev_pts_[i];
+      if (!(d.x * d.x + d.y * d.y <= max_fb2)) continue;
+      good_index_.push_back(i);
+      good_prev_.push_back(prev_pts_[i]);
+      good_curr_.push_back(p);
+    }
+    result.tracked = static_cast<int>(good_index_.size());
+    const HomographyEstimate est =
+        EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
+    timings_.homography_ms = watch.ElapsedMs();
+
+    watch.Restart();
+    if (est.success) {
+      result.registered = true;
+      result.H_curr_from_prev = est.H_curr_from_prev;
+      result.inliers = est.inliers;
+      result.median_residual_px = est.median_residual_px;
+      // Keep the surviving tracks, in order, and append their new position.
+      const int m = result.tracked;
+      const int slot = Slot(frame_count_);
+      ids_next_.resize(m);
+      lengths_next_.resize(m);
+      history_next_.resize(static_cast<size_t>(m) * hist_len_);
+      inlier_.resize(m);
+      curr_.resize(m);
+      for (int j = 0; j < m; ++j) {
+        const int i = good_index_[j];
+        ids_next_[j] = ids_[i];
+        lengths_next_[j] = lengths_[i] + 1;
+        std::copy_n(history_.begin() + static_cast<size_t>(i) * hist_len_, hist_len_,
+                    history_next_.begin() + static_cast<size_t>(j) * hist_len_);
+        history_next_[static_cast<size_t>(j) * hist_len_ + slot] = good_curr_[j];
+        inlier_[j] = good_inlier_[j];
+        curr_[j] = good_curr_[j];
+      }
+      ids_.swap(ids_next_);
+      lengths_.swap(lengths_next_);
+      history_.swap(history_next_);
+      chain_depth_ = std::min(chain_depth_ + 1, hist_len_ - 1);
+      for (int k = chain_depth_; k >= 1; --k) {
+        Homography H = est.H_curr_from_prev * chain_[k - 1];
+        chain_[k] = H * (1.0 / H(2, 2));
+      }
+      last_registered_ = true;
+      last_H_ = est.H_curr_from_prev;
+    } else {
+      result.failure = est.failure;
+      result.tracked = est.correspondences;
+      DropAllTracks();
+    }
+    timings_.bookkeeping_ms = watch.ElapsedMs();
+  }
+  if (!result.registered && has_prev_) DropAllTracks();
+
+  watch.Restart();
+  const int before = size();
+  StartTracks(gray);
+  result.detected = size() - before;
+  timings_.detect_ms = watch.ElapsedMs();
+  timings_.corners = corners_.timings();
+
+  std::swap(pyr_prev_, pyr_curr_);
+  has_prev_ = true;
+  ++frame_count_;
+  timings_.total_ms = total.ElapsedMs();
+  return result;
+}
+
+}  // namespace aerostack

@@ -1,0 +1,125 @@
+// Feature tracks and frame-to-frame registration (paper Sec. 3.2; METHOD.md
+// items 2.1-2.3).
+//
+// Per frame t: the image pyramid (with Scharr derivatives) is built once and
+// reused for forward (t-1 -> t) and backward (t -> t-1) pyramidal KLT; a track
+// survives if both directions converge, the forward-backward error is at most
+// max_fb_error_px and it stays inside the image. The surviving
+// correspondences give H_curr_from_prev (homography_estimator.h). New corners
+// are then detected only where no live track is (corner_detector.h), up to
+// max_features tracks in all.
+//
+// If a frame cannot be registered, all tracks are dropped and restarted from
+// corners of that frame, so the next frame can register again; chained
+// homographies never span an unregistered frame.
+//
+// Each track keeps its last history_frames positions; position(i, k) is the
+// position k frames back and H_curr_from(k) the chained homography from frame
+// t-k to t, for the multi-frame residuals of the motion stage.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core/mat.hpp>
+#include <string>
+#include <vector>
+
+#include "aerostack/geometry/homography.h"
+#include "aerostack/registration/corner_detector.h"
+#include "aerostack/registration/homography_estimator.h"
+#include "aerostack/registration/registration_options.h"
+
+namespace aerostack {
+
+struct RegistrationTimings {
+  double pyramid_ms = 0;
+  double lk_forward_ms = 0;
+  double lk_backward_ms = 0;
+  double homography_ms = 0;
+  double detect_ms = 0;  // corners.response_ms + select_ms + subpix_ms
+  CornerTimings corners;
+  double bookkeeping_ms = 0;
+  double total_ms = 0;
+};
+
+struct RegistrationResult {
+  int frame_index = 0;
+  // True if H_curr_from_prev is trustworthy. False for the first frame after
+  // construction or Reset() (no previous frame) and for failed frames.
+  bool registered = false;
+  Homography H_curr_from_prev = Homography::eye();  // identity unless registered
+  int tracked = 0;  // tracks that survived KLT + forward-backward check
+  int inliers = 0;  // homography inliers among them
+  double median_residual_px = 0;
+  int detected = 0;     // new corners started this frame
+  std::string failure;  // why not registered (empty for the first frame)
+};
+
+class TrackManager {
+ public:
+  explicit TrackManager(const RegistrationOptions& options);
+
+  // Consumes the next frame (CV_8UC1). A frame whose size differs from the
+  // previous one restarts the tracks like Reset().
+  RegistrationResult Process(const cv::Mat& gray);
+  // Drops all tracks and the previous frame.
+  void Reset();
+
+  int size() const { return static_cast<int>(ids_.size()); }
+  int64_t id(int i) const { return ids_[i]; }
+  // Frames track i has been followed (0 = started in the current frame).
+  int length(int i) const { return lengths_[i]; }
+  // Position k frames back, 0 <= k <= min(length(i), history_frames - 1).
+  cv::Point2f position(int i, int frames_back = 0) const {
+    return history_[static_cast<size_t>(i) * hist_len_ + Slot(frame_count_ - 1 - frames_back)];
+  }
+  const std::vector<cv::Point2f>& positions() const { return curr_; }
+  // Homography inlier in the current frame (false for new tracks).
+  bool inlier(int i) const { return inlier_[i] != 0; }
+  // Chained homography x_t = H * x_{t-k}, 0 <= k <= chain_depth().
+  const Homography& H_curr_from(int frames_back) const { return chain_[frames_back]; }
+  int chain_depth() const { return chain_depth_; }
+  int history_frames() const { return hist_len_; }
+  const RegistrationTimings& timings() const { return timings_; }
+
+ private:
+  int Slot(long long frame) const { return static_cast<int>(frame % hist_len_); }
+  void DropAllTracks();
+  void StartTracks(const cv::Mat& gray);
+
+  RegistrationOptions options_;
+  int hist_len_;  // positions kept per track
+  CornerDetector corners_;
+  cv::Size size_;
+  long long frame_count_ = 0;  // frames consumed since construction
+  int frame_index_ = -1;
+  bool has_prev_ = false;
+  bool last_registered_ = false;
+  Homography last_H_ = Homography::eye();
+  int64_t next_id_ = 0;
+  // Image pyramids of the previous and current frame (swapped each frame).
+  std::vector<cv::Mat> pyr_prev_, pyr_curr_;
+  // Track state (structure of arrays, index = track).
+  std::vector<int64_t> ids_;
+  std::vector<int> lengths_;
+  std::vector<cv::Point2f> history_;  // hist_len_ entries per track
+  std::vector<uchar> inlier_;
+  std::vector<cv::Point2f> curr_;  // current positions (== position(i, 0))
+  // Per-frame scratch kept across frames.
+  std::vector<cv::Point2f> prev_pts_, fwd_pts_, back_pts_, good_prev_, good_curr_;
+  std::vector<uchar> fwd_status_, back_status_, good_inlier_;
+  std::vector<int> good_index_;
+  std::vector<int64_t> ids_next_;
+  std::vector<int> lengths_next_;
+  std::vector<cv::Point2f> history_next_;
+  std::vector<cv::Point2f> fresh_;
+  std::vector<Homography> chain_;
+  int chain_depth_ = 0;
+  RegistrationTimings timings_;
+};
+
+// threads > 0: sets OpenCV's worker thread count (process-wide; it is only
+// changed when it differs, since re-creating the TBB arena is not free).
+// threads == 0: leaves OpenCV's setting alone (all cores unless changed).
+void ApplyThreadSetting(int threads);
+
+}  // namespace aerostack

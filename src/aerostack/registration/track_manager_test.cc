@@ -1,0 +1,148 @@
+#include "aerostack/registration/track_manager.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "aerostack/registration/synthetic_scene.h"
+#include "aerostack/util/error.h"
+
+namespace aerostack {
+namespace {
+
+using testing::SyntheticScene;
+
+double CornerError(const Homography& A, const Homography& B, cv::Size size) {
+  const auto a = MappedCorners(A, size.width, size.height);
+  const auto b = MappedCorners(B, size.width, size.height);
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, cv::norm(a[i] - b[i]));
+  return worst;
+}
+
+SyntheticScene StaticScene() {
+  return SyntheticScene(SyntheticScene::Texture({900, 700}, 3), {480, 360}, {1.3, -0.7}, 0.002,
+                        1.001, {});
+}
+
+TEST(TrackManagerTest, RegistersAKnownCameraMotion) {
+  const SyntheticScene scene = StaticScene();
+  RegistrationOptions options;
+  options.max_features = 1500;
+  TrackManager tracks(options);
+  std::vector<double> errors;
+  std::set<int64_t> seen;
+  int64_t max_id = -1;
+  for (int t = 0; t < 25; ++t) {
+    const auto frame = scene.Render(t);
+    const RegistrationResult r = tracks.Process(frame.image);
+    EXPECT_EQ(r.frame_index, t);
+    if (t == 0) {
+      EXPECT_FALSE(r.registered);
+    } else {
+      ASSERT_TRUE(r.registered) << "frame " << t << ": " << r.failure;
+      errors.push_back(CornerError(r.H_curr_from_prev, frame.H_curr_from_prev, frame.image.size()));
+      EXPECT_GT(r.inliers, 500);
+      EXPECT_LT(r.median_residual_px, 0.1);
+    }
+    // Ids are unique; a track that is not new keeps the id it had.
+    std::set<int64_t> now;
+    int64_t new_min = std::numeric_limits<int64_t>::max();
+    for (int i = 0; i < tracks.size(); ++i) {
+      EXPECT_TRUE(now.insert(tracks.id(i)).second);
+      if (tracks.length(i) == 0) {
+        new_min = std::min(new_min, tracks.id(i));
+      } else {
+        EXPECT_TRUE(seen.count(tracks.id(i))) << tracks.id(i);
+      }
+    }
+    if (new_min != std::numeric_limits<int64_t>::max()) {
+      EXPECT_GT(new_min, max_id);
+    }
+    for (int64_t id : now) max_id = std::max(max_id, id);
+    seen.insert(now.begin(), now.end());
+    // Positions along each track follow the true motion.
+    if (t >= 3) {
+      int checked = 0, bad = 0;
+      const Homography H3 = frame.H_frame_from_ground * scene.FrameFromGround(t - 3).inv();
+      for (int i = 0; i < tracks.size(); ++i) {
+        if (tracks.length(i) < 3) continue;
+        ++checked;
+        const cv::Point2d predicted = Apply(H3, cv::Point2d(tracks.position(i, 3)));
+        if (cv::norm(predicted - cv::Point2d(tracks.position(i))) > 0.2) ++bad;
+        EXPECT_LT(cv::norm(tracks.H_curr_from(3) * cv::Vec3d(1, 2, 1) - H3 * cv::Vec3d(1, 2, 1)),
+                  1.0);
+      }
+      EXPECT_GT(checked, 500);
+      EXPECT_LT(bad, checked / 50) << "frame " << t;
+    }
+    EXPECT_LE(tracks.size(), options.max_features);
+  }
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.05);
+  EXPECT_LT(errors.back(), 0.2);
+}
+
+TEST(TrackManagerTest, UnrelatedFrameIsUnregisteredAndTracksRestart) {
+  const SyntheticScene scene = StaticScene();
+  RegistrationOptions options;
+  options.max_features = 800;
+  TrackManager tracks(options);
+  for (int t = 0; t < 4; ++t) tracks.Process(scene.Render(t).image);
+  EXPECT_EQ(tracks.chain_depth(), 3);
+  const cv::Mat noise = SyntheticScene::Texture({480, 360}, 99, 1.0);
+  RegistrationResult r = tracks.Process(noise);
+  EXPECT_FALSE(r.registered);
+  EXPECT_FALSE(r.failure.empty());
+  EXPECT_EQ(r.H_curr_from_prev, Homography::eye());
+  EXPECT_EQ(tracks.chain_depth(), 0);
+  for (int i = 0; i < tracks.size(); ++i) EXPECT_EQ(tracks.length(i), 0);
+  // The next frame is unrelated to the noise frame again; the one after
+  // registers from the restarted tracks.
+  r = tracks.Process(scene.Render(4).image);
+  EXPECT_FALSE(r.registered);
+  r = tracks.Process(scene.Render(5).image);
+  ASSERT_TRUE(r.registered) << r.failure;
+  EXPECT_LT(CornerError(r.H_curr_from_prev, scene.Render(5).H_curr_from_prev, {480, 360}), 0.1);
+  EXPECT_EQ(tracks.chain_depth(), 1);
+}
+
+TEST(TrackManagerTest, FlatFramesResetAndSizeChanges) {
+  RegistrationOptions options;
+  TrackManager tracks(options);
+  const cv::Mat flat(200, 300, CV_8UC1, cv::Scalar(90));
+  EXPECT_FALSE(tracks.Process(flat).registered);
+  EXPECT_EQ(tracks.size(), 0);
+  RegistrationResult r = tracks.Process(flat);
+  EXPECT_FALSE(r.registered);
+  EXPECT_EQ(r.failure, "no live tracks");
+  for (int i = 0; i < 9; ++i) EXPECT_TRUE(std::isfinite(r.H_curr_from_prev.val[i]));
+
+  const SyntheticScene scene = StaticScene();
+  tracks.Process(scene.Render(0).image);
+  EXPECT_GT(tracks.size(), 100);
+  EXPECT_TRUE(tracks.Process(scene.Render(1).image).registered);
+  tracks.Reset();
+  EXPECT_EQ(tracks.size(), 0);
+  EXPECT_FALSE(tracks.Process(scene.Render(2).image).registered);
+  EXPECT_TRUE(tracks.Process(scene.Render(3).image).registered);
+  // A different frame size restarts like Reset().
+  cv::Mat smaller = scene.Render(4).image(cv::Rect(0, 0, 400, 300)).clone();
+  EXPECT_FALSE(tracks.Process(smaller).registered);
+  EXPECT_THROW(tracks.Process(cv::Mat(10, 10, CV_32F)), InternalError);
+}
+
+TEST(TrackManagerTest, OptionsAreChecked) {
+  RegistrationOptions options;
+  options.lk_window = 10;
+  EXPECT_THROW(TrackManager{options}, Error);
+  options = {};
+  options.max_fb_error_px = -1;
+  EXPECT_THROW(TrackManager{options}, Error);
+}
+
+}  // namespace
+}  // namespace aerostack
