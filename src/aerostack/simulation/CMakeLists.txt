@@ -1,0 +1,12 @@
+# Simulation stage: links only util, geometry, io and OpenCV (never an
+# algorithm stage), so its ground truth cannot share a bug with the code
+# under test.
+aerostack_add_library(NAME simulation
+  SOURCES raster.cc world.cc simulator.cc
+  DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc opencv_imgcodecs
+       opencv_videoio)
+
+aerostack_add_test(NAME simulation/simulator_test SOURCES simulator_test.cc
+  DEPS aerostack_simulation)
+aerostack_add_test(NAME simulation/simulator_slow_test SOURCES simulator_slow_test.cc
+  DEPS aerostack_simulation LABELS slow)
