@@ -33,3 +33,9 @@ aerostack_add_test(NAME detection/channel_features_test SOURCES channel_features
 aerostack_add_test(NAME detection/adaboost_test SOURCES adaboost_test.cc DEPS aerostack_detection)
 aerostack_add_test(NAME detection/detector_model_test SOURCES detector_model_test.cc DEPS aerostack_detection)
 aerostack_add_test(NAME detection/vehicle_detector_test SOURCES vehicle_detector_test.cc DEPS aerostack_detection)
+# Detector training (sample extraction, mining, held-out evaluation); used by
+# `aerostack train-detector`, kept out of the detection library itself.
+aerostack_add_library(NAME detector_training
+  SOURCES detector_training.cc
+  DEPS aerostack_detection aerostack_io opencv_imgcodecs)
+aerostack_add_test(NAME detection/detector_training_test SOURCES detector_training_test.cc DEPS aerostack_detector_training)
