@@ -39,7 +39,8 @@ bool FromString(std::string_view text, GradientOperator* op) {
 
 void GradientOptions::DescribeFields(OptionSet* set) {
   set->AddEnum("gradient", &op,
-               "gradient magnitude operator: lbp (paper), sobel or clbp (ablation)",
+               "gradient magnitude operator: clbp (default, measured best), lbp (reconstruction of "
+               "the paper's LBP gradient) or sobel",
                {GradientOperator::kLbp, GradientOperator::kSobel, GradientOperator::kClbp});
   set->Add("lbp_points", &lbp_points, "LBP circle samples P (lbp, clbp)", Range{4, 32});
   set->Add("lbp_radius", &lbp_radius, "LBP circle radius R in px (lbp, clbp)", Range{1.0, 5.0});

@@ -17,8 +17,9 @@
 // noise get 0 because their patterns are not uniform: that is what makes the
 // operator noise resistant compared with Sobel.
 //
-// Alternatives for the ablation (only the ranking of magnitudes matters,
-// because segmentation thresholds at a quantile):
+// Alternatives (only the ranking of magnitudes matters, because segmentation
+// thresholds at a quantile); GradientOptions::op says which is the default
+// and the measurement behind it:
 //   kSobel: sqrt(gx^2 + gy^2) / 4 of the 3x3 Sobel derivatives (a step of
 //           height h gives h on both sides of the step);
 //   kClbp:  CLBP magnitude component (Guo, Zhang, Zhang, TIP 2010),
@@ -40,9 +41,14 @@ bool FromString(std::string_view text, GradientOperator* op);
 // Part of the "segmentation" section (SegmentationOptions embeds it).
 struct GradientOptions {
   static constexpr const char* kSection = "segmentation";
-  // Magnitude operator. lbp is the paper's choice; sobel and clbp are kept for
-  // the ablation in bench/segmentation_bench.cc.
-  GradientOperator op = GradientOperator::kLbp;
+  // Magnitude operator. The paper uses an LBP gradient whose formula could
+  // not be retrieved; among the LBP reconstruction, Sobel and the CLBP
+  // magnitude, bench/segmentation_bench.cc measured clbp best: highest mean
+  // IoU of the best blob with the vehicle in 8 of 9 preset/seed cells
+  // (urban, calm, texture x seeds 1-3; mean over cells 0.427 clbp, 0.407
+  // sobel, 0.374 lbp). The LBP reconstruction answers up to 2 px outside an
+  // edge (0.48 of the step at R = 1.5), which inflates blob boxes. [MEASURED]
+  GradientOperator op = GradientOperator::kClbp;
   // Number of circle samples P [GUESS, the standard LBP_{8,R}].
   int lbp_points = 8;
   // Circle radius R in px [GUESS]: 1.5 px reaches just past the 3x3

@@ -210,6 +210,7 @@ TEST(LbpGradient, NoiseOnlyTextureIsMostlyZeroAndWeak) {
   rng.fill(noise, cv::RNG::NORMAL, 120, 4);
   noise.convertTo(img, CV_8U);
   GradientOptions o;
+  o.op = GradientOperator::kLbp;
   cv::Mat m;
   ComputeGradientMagnitude(o, img, &m);
   // For i.i.d. samples 56 of the 256 patterns of P = 8 have U == 2 (22 %);

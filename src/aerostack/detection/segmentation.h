@@ -1,6 +1,6 @@
 // Model-free object segmentation in upright search patches (paper Sec. 3.3,
-// METHOD.md item 4): gradient magnitude (LBP by default, see
-// lbp_gradient.h), quantile threshold per patch, morphological closing,
+// METHOD.md item 4): gradient magnitude (the CLBP magnitude by default, see
+// lbp_gradient.h for why), quantile threshold per patch, morphological closing,
 // 8-connected components and a blob filter with sizes in metres. Each blob
 // that passes the filter is one detection (its axis-aligned box in the
 // upright patch, i.e. aligned with the motion direction).
