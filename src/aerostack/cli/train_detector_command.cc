@@ -1,4 +1,5 @@
-// `aerostack train-detector --drone-dir DIR --out MODEL [--gt-video VIDEO --gt GT]`
+// `aerostack train-detector --drone-dir DIR --out MODEL [--gt-video VIDEO --gt GT]
+//                           [--simulate PRESET]`
 // trains the ICF + Real AdaBoost vehicle detector (detection/detector_training.h)
 // and prints the held-out evaluation: ROC AUC, window precision/recall at the
 // threshold, and detection precision/recall on the held-out images.
@@ -85,6 +86,7 @@ CommandRun SetUp(CLI::App* sub) {
                   "folder with images/ and YOLO labels/ of top-view vehicles");
   sub->add_option("--gt-video", s->training.gt_video, "video with MOT ground truth");
   sub->add_option("--gt", s->training.gt, "MOT ground truth of --gt-video");
+  sub->add_option("--simulate", s->training.simulate, "simulator preset as source (c)");
   sub->add_option("--out", s->out, "model file to write")->required();
   sub->add_option("--num-weak", s->boost.num_weak, "number of trees");
   sub->add_option("--rounds", s->training.hard_negative_rounds, "hard-negative mining rounds");

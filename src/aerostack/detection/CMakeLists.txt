@@ -37,5 +37,5 @@ aerostack_add_test(NAME detection/vehicle_detector_test SOURCES vehicle_detector
 # `aerostack train-detector`, kept out of the detection library itself.
 aerostack_add_library(NAME detector_training
   SOURCES detector_training.cc
-  DEPS aerostack_detection aerostack_io opencv_imgcodecs)
+  DEPS aerostack_detection aerostack_simulation aerostack_io opencv_imgcodecs)
 aerostack_add_test(NAME detection/detector_training_test SOURCES detector_training_test.cc DEPS aerostack_detector_training)

@@ -16,6 +16,7 @@
 #include "aerostack/detection/vehicle_detector.h"
 #include "aerostack/io/frame_source.h"
 #include "aerostack/io/ground_truth.h"
+#include "aerostack/simulation/simulator.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 #include "aerostack/util/timer.h"
@@ -29,6 +30,13 @@ void DetectorTrainingOptions::DescribeFields(OptionSet* set) {
            "folder with images/ and YOLO labels/ of top-view vehicles; empty = not used");
   set->Add("gt_video", &gt_video, "video with MOT ground truth; empty = not used");
   set->Add("gt", &gt, "MOT ground-truth file of gt_video");
+  set->Add("simulate", &simulate, "simulator preset for (c); empty = not used");
+  set->Add("simulate_frames", &simulate_frames, "frames to simulate", Range{1, 1e6});
+  set->Add("simulate_frame_step", &simulate_frame_step, "use every n-th simulated frame",
+           Range{1, 1e6});
+  set->Add("simulate_seed", &simulate_seed, "simulator seed", Range{0, 1e9});
+  set->Add("simulate_min_visibility", &simulate_min_visibility,
+           "least visible fraction of a simulated vehicle used as a positive", Range{0.0, 1.0});
   set->Add("drone_gsd_m_per_px", &drone_gsd_m_per_px, "GSD of the drone images, m/px",
            Range{0.001, 10.0});
   set->Add("video_gsd_m_per_px", &video_gsd_m_per_px, "GSD of gt_video, m/px", Range{0.001, 10.0});
@@ -54,6 +62,8 @@ void DetectorTrainingOptions::DescribeFields(OptionSet* set) {
            Range{1, 8192});
   set->Add("holdout_fraction", &holdout_fraction, "fraction of images held out for evaluation",
            Range{0.0, 0.9});
+  set->Add("holdout_by_sequence", &holdout_by_sequence,
+           "hold out whole drone sequences (name before the last '_') instead of images");
   set->Add("seed", &seed, "seed of the split and of the random negatives", Range{0, 1e9});
   set->Add("threshold", &threshold, "score threshold stored in the model", Range{-100, 100});
   set->Add("max_images", &max_images, "use at most this many images per source; 0 = all",
@@ -64,8 +74,9 @@ void DetectorTrainingOptions::DescribeFields(OptionSet* set) {
 
 void DetectorTrainingOptions::Check() const {
   CheckFields(*this);
-  if (drone_dir.empty() && gt_video.empty()) {
-    throw Error("train_detector: give a source of vehicles (drone_dir or gt_video + gt)");
+  if (drone_dir.empty() && gt_video.empty() && simulate.empty()) {
+    throw Error(
+        "train_detector: give a source of vehicles (drone_dir, gt_video + gt, or simulate)");
   }
   if (!gt_video.empty() && gt.empty()) {
     throw Error("train_detector.gt: needed with train_detector.gt_video = " + gt_video);
@@ -120,6 +131,7 @@ struct Vehicle {
   cv::Point2d center;
   double direction = 0;  // long axis, image coordinates
   double length = 0, width = 0;
+  int box = -1;  // index of its label in LabelledImage::boxes
 };
 
 // One image at the sample GSD with its labels.
@@ -133,7 +145,8 @@ struct LabelledImage {
 
 // Labels -> vehicles with an orientation (long axis), skipping ambiguous ones.
 void AddVehicles(const DetectorTrainingOptions& o, LabelledImage* im) {
-  for (const Box& b : im->boxes) {
+  for (size_t i = 0; i < im->boxes.size(); ++i) {
+    const Box& b = im->boxes[i];
     const double long_side = std::max(b.w, b.h), short_side = std::min(b.w, b.h);
     if (short_side <= 0 || long_side / short_side < o.min_aspect) continue;
     if (b.x < 0.5 || b.y < 0.5 || b.right() > im->grey.cols - 0.5 ||
@@ -145,6 +158,7 @@ void AddVehicles(const DetectorTrainingOptions& o, LabelledImage* im) {
     v.direction = b.w > b.h ? 0.0 : M_PI / 2;
     v.length = long_side;
     v.width = short_side;
+    v.box = static_cast<int>(i);
     im->vehicles.push_back(v);
   }
 }
@@ -238,14 +252,88 @@ std::vector<LabelledImage> LoadVideoFrames(const DetectorTrainingOptions& o) {
   return images;
 }
 
-// Seeded Fisher-Yates (the standard library's shuffle is implementation-defined).
-void MarkHoldout(double fraction, int seed, std::vector<LabelledImage>* images) {
-  std::vector<size_t> order(images->size());
+std::vector<LabelledImage> SimulatedFrames(const DetectorTrainingOptions& o) {
+  SimulationOptions so;
+  so.preset = o.simulate;
+  so.frames = o.simulate_frames;
+  so.seed = o.simulate_seed;
+  so.Check();
+  Simulator simulator(so);
+  const double factor = so.gsd_m_per_px / o.sample_gsd_m_per_px;
+  std::vector<LabelledImage> images;
+  SimulatedFrame frame;
+  while (simulator.Next(&frame)) {
+    if (frame.index % o.simulate_frame_step != 0 || frame.fault) continue;
+    LabelledImage im;
+    im.name = fmt::format("simulate-{}#{}", o.simulate, frame.index);
+    const int w = std::max(1, static_cast<int>(std::lround(frame.image.cols * factor)));
+    const int h = std::max(1, static_cast<int>(std::lround(frame.image.rows * factor)));
+    cv::resize(frame.image, im.grey, cv::Size(w, h), 0, 0,
+               factor < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    const double fx = static_cast<double>(w) / frame.image.cols;
+    const double fy = static_cast<double>(h) / frame.image.rows;
+    for (const SimulatedObject& obj : frame.objects) {
+      const Box& g = obj.gt.box;
+      im.boxes.push_back(Box{g.x * fx, g.y * fy, g.w * fx, g.h * fy});
+      if (!obj.gt.consider || !IsVehicle(obj.gt.object_class) || obj.body_pixels <= 0 ||
+          obj.visible_pixels < o.simulate_min_visibility * obj.body_pixels ||
+          obj.body_polygon.size() < 3) {
+        continue;
+      }
+      // Extent of the body outline along and across the heading.
+      const cv::Point2d a(std::cos(obj.heading_rad), std::sin(obj.heading_rad)), n(-a.y, a.x);
+      cv::Point2d mean(0, 0);
+      for (const cv::Point2d& p : obj.body_polygon) mean += p;
+      mean *= 1.0 / obj.body_polygon.size();
+      double lo_a = 1e300, hi_a = -1e300, lo_n = 1e300, hi_n = -1e300;
+      for (const cv::Point2d& p : obj.body_polygon) {
+        lo_a = std::min(lo_a, (p - mean).dot(a));
+        hi_a = std::max(hi_a, (p - mean).dot(a));
+        lo_n = std::min(lo_n, (p - mean).dot(n));
+        hi_n = std::max(hi_n, (p - mean).dot(n));
+      }
+      Vehicle v;
+      v.center = cv::Point2d((mean.x + 0.5 * (lo_a + hi_a) * a.x + 0.5 * (lo_n + hi_n) * n.x) * fx,
+                             (mean.y + 0.5 * (lo_a + hi_a) * a.y + 0.5 * (lo_n + hi_n) * n.y) * fy);
+      v.direction = obj.heading_rad;
+      v.length = (hi_a - lo_a) * fx;
+      v.width = (hi_n - lo_n) * fx;
+      v.box = static_cast<int>(im.boxes.size()) - 1;
+      if (v.length > 0 && v.width > 0) im.vehicles.push_back(v);
+    }
+    images.push_back(std::move(im));
+    if (o.max_images > 0 && static_cast<int>(images.size()) >= o.max_images) break;
+  }
+  return images;
+}
+
+// Seeded Fisher-Yates (the standard library's shuffle is implementation-defined)
+// over images, or over sequences (the name up to its last '_': "Drone2_(90).jpg"
+// -> "Drone2"), holding out whole units until `fraction` of the images is reached.
+void MarkHoldout(double fraction, int seed, bool by_sequence, std::vector<LabelledImage>* images) {
+  std::vector<std::string> keys;
+  std::vector<int> unit_of(images->size());
+  for (size_t i = 0; i < images->size(); ++i) {
+    const std::string& name = (*images)[i].name;
+    const std::string key = by_sequence ? name.substr(0, name.rfind('_')) : name;
+    auto it = std::find(keys.begin(), keys.end(), key);
+    unit_of[i] = static_cast<int>(it - keys.begin());
+    if (it == keys.end()) keys.push_back(key);
+  }
+  std::vector<size_t> order(keys.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::mt19937_64 rng(static_cast<uint64_t>(seed) * 0x9E3779B97F4A7C15ull + 17);
   for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
-  const size_t holdout = static_cast<size_t>(std::floor(fraction * images->size() + 0.5));
-  for (size_t k = 0; k < holdout; ++k) (*images)[order[k]].holdout = true;
+  const size_t target = static_cast<size_t>(std::floor(fraction * images->size() + 0.5));
+  std::vector<bool> held(keys.size(), false);
+  size_t count = 0;
+  for (size_t k = 0; k < order.size() && count < target; ++k) {
+    const size_t unit_size = std::count(unit_of.begin(), unit_of.end(), static_cast<int>(order[k]));
+    if (by_sequence && count > 0 && count + unit_size > target + target / 2) continue;
+    held[order[k]] = true;
+    count += unit_size;
+  }
+  for (size_t i = 0; i < images->size(); ++i) (*images)[i].holdout = held[unit_of[i]];
 }
 
 class SampleExtractor {
@@ -459,13 +547,18 @@ DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions
   std::vector<LabelledImage> images;
   if (!o.drone_dir.empty()) {
     auto drone = LoadDroneImages(o);
-    MarkHoldout(o.holdout_fraction, o.seed, &drone);
+    MarkHoldout(o.holdout_fraction, o.seed, o.holdout_by_sequence, &drone);
     for (auto& im : drone) images.push_back(std::move(im));
   }
   if (!o.gt_video.empty()) {
     auto video = LoadVideoFrames(o);
-    MarkHoldout(o.holdout_fraction, o.seed + 1, &video);
+    MarkHoldout(o.holdout_fraction, o.seed + 1, false, &video);
     for (auto& im : video) images.push_back(std::move(im));
+  }
+  if (!o.simulate.empty()) {
+    auto simulated = SimulatedFrames(o);
+    MarkHoldout(o.holdout_fraction, o.seed + 2, false, &simulated);
+    for (auto& im : simulated) images.push_back(std::move(im));
   }
   for (const auto& im : images) (im.holdout ? r.holdout_images : r.train_images) += 1;
   r.log.push_back(fmt::format("loaded {} images ({} training, {} held out) in {:.1f} s",
@@ -570,12 +663,15 @@ DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions
       for (int turns = 0; turns < 2; ++turns) {
         SearchPatch patch;
         RotateImage(im.grey, turns, &patch.image);
+        // Targets: vehicles upright (within 15 degrees) after the rotation.
+        std::vector<bool> is_target(im.boxes.size(), false);
+        for (const Vehicle& v : im.vehicles) {
+          is_target[v.box] = std::fabs(std::sin(v.direction + turns * M_PI / 2)) > 0.966;
+        }
         std::vector<Box> targets, dont_care;
-        for (const Box& b : im.boxes) {
-          const Box rb = RotateBox(b, turns, im.grey.cols, im.grey.rows);
-          bool usable = false;
-          for (const Vehicle& v : im.vehicles) usable |= v.center == b.center();
-          (usable && rb.h > rb.w ? targets : dont_care).push_back(rb);
+        for (size_t b = 0; b < im.boxes.size(); ++b) {
+          const Box rb = RotateBox(im.boxes[b], turns, im.grey.cols, im.grey.rows);
+          (is_target[b] ? targets : dont_care).push_back(rb);
         }
         std::vector<ScoredBox> detections;
         detector.Detect(patch, &detections);

@@ -6,7 +6,9 @@
 // Sources of labelled vehicles:
 //  (a) the real top-view drone images (`drone_dir`: images/NAME.jpg with YOLO
 //      labels labels/NAME.txt, "class cx cy w h" normalised);
-//  (b) any video with MOT ground truth (`gt_video` + `gt`).
+//  (b) any video with MOT ground truth (`gt_video` + `gt`);
+//  (c) the simulator (`simulate` = a preset name): vehicles with their exact
+//      heading and body outline (simulation/simulator.h).
 // Each image is first rescaled by the GSD ratio (source GSD / sample GSD,
 // INTER_AREA) so that everything below works at the sample GSD (0.3 m/px).
 // Axis-aligned labels do not say which way a vehicle points: its long axis
@@ -24,7 +26,8 @@
 // retraining from scratch each round (Dollar's acfTrain bootstrapping).
 //
 // The held-out split is by image (a seeded shuffle of the sorted names) so no
-// vehicle of a held-out image is seen in training. Everything is seeded and
+// vehicle of a held-out image is seen in training, or by sequence
+// (`holdout_by_sequence`). Everything is seeded and
 // the parallel parts write per-image results that are concatenated in order,
 // so the same command gives the same model bytes.
 #pragma once
@@ -45,6 +48,15 @@ struct DetectorTrainingOptions {
   std::string drone_dir;  // (a); empty = not used
   std::string gt_video;   // (b); empty = not used
   std::string gt;         // MOT ground truth of gt_video
+  // (c): simulator preset; empty = not used. Frames simulated, the step
+  // between used frames, and the simulator's seed.
+  std::string simulate;
+  int simulate_frames = 200;
+  int simulate_frame_step = 10;
+  int simulate_seed = 1;
+  // Simulated vehicles less visible than this (visible / body pixels) are
+  // not used as positives (they still keep negatives away).
+  double simulate_min_visibility = 0.9;
   // GSD of the drone images (~100 px per ~4.5 m car, data README) and of the
   // ground-truth video, m/px.
   double drone_gsd_m_per_px = 0.05;
@@ -71,6 +83,10 @@ struct DetectorTrainingOptions {
   int mining_num_weak = 64;
   // Fraction of images held out for evaluation and the seed of every random choice.
   double holdout_fraction = 0.2;
+  // Hold out whole drone sequences instead of single images: the images of a
+  // sequence are frames of one flight, so neighbours look alike and an image
+  // split measures less generalisation than a sequence split.
+  bool holdout_by_sequence = false;
   int seed = 1;
   // Score threshold stored in the model and used for the reported precision/recall.
   double threshold = 0.0;

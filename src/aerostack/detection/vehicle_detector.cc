@@ -160,14 +160,38 @@ void VehicleDetector::ScanScale(const cv::Mat& image, const cv::Mat& valid, doub
 
 void VehicleDetector::Detect(const SearchPatch& patch, std::vector<ScoredBox>* boxes) const {
   if (patch.image.empty()) return;
+  AEROSTACK_CHECK(patch.image.type() == CV_8UC1);
   const double gsd_factor = options_.gsd_m_per_px / options_.model_gsd_m_per_px;
+  // A patch smaller than the window at some scale is padded with 127 (marked
+  // invalid), so vehicles filling a tight ROI are still scanned.
+  const double min_factor = gsd_factor * *std::min_element(scales_.begin(), scales_.end());
+  const int need_w = static_cast<int>(std::ceil(model_.window_width / min_factor)) + 1;
+  const int need_h = static_cast<int>(std::ceil(model_.window_height / min_factor)) + 1;
+  const cv::Mat* image = &patch.image;
+  const cv::Mat* valid = &patch.valid;
+  int pad_x = 0, pad_y = 0;
+  thread_local cv::Mat padded, padded_valid;
+  if (patch.image.cols < need_w || patch.image.rows < need_h) {
+    pad_x = std::max(0, need_w - patch.image.cols + 1) / 2;
+    pad_y = std::max(0, need_h - patch.image.rows + 1) / 2;
+    cv::copyMakeBorder(patch.image, padded, pad_y, pad_y, pad_x, pad_x, cv::BORDER_CONSTANT,
+                       cv::Scalar(127));
+    const cv::Mat inside =
+        patch.valid.empty() ? cv::Mat(patch.image.size(), CV_8UC1, cv::Scalar(255)) : patch.valid;
+    cv::copyMakeBorder(inside, padded_valid, pad_y, pad_y, pad_x, pad_x, cv::BORDER_CONSTANT,
+                       cv::Scalar(0));
+    image = &padded;
+    valid = &padded_valid;
+  }
   thread_local std::vector<ScoredBox> candidates;
   candidates.clear();
-  for (double s : scales_) {
-    ScanScale(patch.image, patch.valid, gsd_factor * s, threshold_, &candidates);
-  }
+  for (double s : scales_) ScanScale(*image, *valid, gsd_factor * s, threshold_, &candidates);
   NonMaximumSuppression(options_.nms_iou, &candidates);
-  boxes->insert(boxes->end(), candidates.begin(), candidates.end());
+  for (ScoredBox& c : candidates) {
+    c.box.x -= pad_x;
+    c.box.y -= pad_y;
+    boxes->push_back(c);
+  }
 }
 
 void NonMaximumSuppression(double max_iou, std::vector<ScoredBox>* boxes) {

@@ -10,7 +10,8 @@
 // `use_cascade`). Windows with less than `min_valid_fraction` of their pixels
 // inside the frame (patch.valid) are skipped. A window scoring above the
 // threshold yields the model's object box (the vehicle body inside the
-// window) mapped back to patch pixels: x_patch = x_resized / f.
+// window) mapped back to patch pixels: x_patch = x_resized / f. A patch
+// smaller than the window at the coarsest scale is padded with 127 (invalid).
 #pragma once
 
 #include <memory>

@@ -173,6 +173,18 @@ TEST(VehicleDetectorTest, MultiScaleFindsLargerVehicles) {
   EXPECT_EQ(Matched(boxes, big, 1.0), 2);
 }
 
+TEST(VehicleDetectorTest, TightPatchSmallerThanTheWindowIsPadded) {
+  // A 14x28 patch around one vehicle: smaller than the 16x32 window.
+  const cv::Mat scene = Scene(kBodies);
+  SearchPatch patch;
+  patch.image = scene(cv::Rect(16, 13, 14, 28)).clone();
+  const VehicleDetector detector(SingleScale(), Model());
+  std::vector<ScoredBox> boxes;
+  detector.Detect(patch, &boxes);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_GT(IoU(boxes[0].box, Box{4, 7, 6, 14}), 0.5);  // body at (20, 20) - (16, 13)
+}
+
 TEST(VehicleDetectorTest, NmsMatchesBruteForce) {
   std::mt19937 rng(3);
   std::vector<ScoredBox> boxes;
