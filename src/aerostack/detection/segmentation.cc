@@ -52,6 +52,9 @@ void SegmentationOptions::DescribeFields(OptionSet* set) {
            Range{0.0, 1e3});
   set->Add("max_long_side_m", &max_long_side_m, "maximum long side of a blob box, m",
            Range{0.0, 1e4});
+  set->Add("box_inset_px", &box_inset_px,
+           "blob boxes are shrunk by this much on each side (edge responses straddle the edge), px",
+           Range{0.0, 10.0});
 }
 
 void SegmentationOptions::Check() const {
@@ -184,9 +187,11 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
       continue;
     }
     Blob blob;
-    blob.box =
-        Box{static_cast<double>(s[cv::CC_STAT_LEFT]), static_cast<double>(s[cv::CC_STAT_TOP]),
-            static_cast<double>(w), static_cast<double>(h)};
+    // The inset never shrinks a side below one pixel.
+    const double inset_x = std::min(options.box_inset_px, 0.5 * (w - 1));
+    const double inset_y = std::min(options.box_inset_px, 0.5 * (h - 1));
+    blob.box = Box{s[cv::CC_STAT_LEFT] + inset_x, s[cv::CC_STAT_TOP] + inset_y, w - 2 * inset_x,
+                   h - 2 * inset_y};
     blob.area_px = area;
     blob.mean_magnitude = ws.label_sum[label] / area;
     blobs->push_back(blob);

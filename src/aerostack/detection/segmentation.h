@@ -53,6 +53,13 @@ struct SegmentationOptions {
   double min_short_side_m = 0.9;
   double min_long_side_m = 1.8;
   double max_long_side_m = 25.0;
+  // Each blob box is shrunk by this much on every side, px. The magnitude
+  // ring of a step edge straddles it (Sobel and CLBP: one pixel outside, one
+  // inside), so the raw box of a clean outline is one pixel too large on each
+  // side. bench/segmentation_bench.cc measured 1 px as mixed: mean IoU on
+  // calm 0.597 -> 0.614, but urban recall@0.1 0.872 -> 0.780 (partial blobs
+  // shrink below IoU 0.1), so the default keeps the raw box [MEASURED].
+  double box_inset_px = 0.0;
 
   void DescribeFields(OptionSet* set);
   void Check() const;

@@ -170,6 +170,19 @@ TEST_F(BlobFilterTest, LimitsAreInclusive) {
   EXPECT_EQ(Blobs().size(), 0u);
 }
 
+TEST_F(BlobFilterTest, InsetRecoversTheRectangle) {
+  // The Sobel ring lies one pixel on each side of the step, so a 1 px inset
+  // gives back the drawn rectangle; the filter still sees the raw blob.
+  options_.box_inset_px = 1.0;
+  std::vector<Blob> blobs = Blobs();
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_EQ(blobs[0].box, (Box{10, 10, 6, 12}));
+  options_.box_inset_px = 5.0;  // 8 px wide: limited to 3.5 so one pixel is left
+  blobs = Blobs();
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_EQ(blobs[0].box, (Box{12.5, 14, 1, 4}));
+}
+
 TEST_F(BlobFilterTest, SizesConvertWithTheGsd) {
   // At 0.5 m/px blob A is 4 m x 7 m with 19 m^2.
   options_.gsd_m_per_px = 0.5;
