@@ -2,7 +2,7 @@
 # algorithm stage), so its ground truth cannot share a bug with the code
 # under test.
 aerostack_add_library(NAME simulation
-  SOURCES raster.cc world.cc simulator.cc
+  SOURCES raster.cc world.cc simulator.cc sequence_writer.cc
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc opencv_imgcodecs
        opencv_videoio)
 
@@ -10,3 +10,5 @@ aerostack_add_test(NAME simulation/simulator_test SOURCES simulator_test.cc
   DEPS aerostack_simulation)
 aerostack_add_test(NAME simulation/simulator_slow_test SOURCES simulator_slow_test.cc
   DEPS aerostack_simulation LABELS slow)
+aerostack_add_test(NAME simulation/sequence_writer_test SOURCES sequence_writer_test.cc
+  DEPS aerostack_simulation)

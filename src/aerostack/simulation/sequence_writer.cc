@@ -1,0 +1,95 @@
+#include "aerostack/simulation/sequence_writer.h"
+
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "aerostack/io/config.h"
+#include "aerostack/io/ground_truth.h"
+#include "aerostack/io/homography_io.h"
+#include "aerostack/util/atomic_file.h"
+#include "aerostack/util/error.h"
+#include "aerostack/util/progress.h"
+#include "aerostack/util/stop_signal.h"
+#include "aerostack/util/timer.h"
+
+namespace aerostack {
+
+std::string FormatSimulationConfig(const SimulationOptions& options) {
+  SimulationOptions copy = options;
+  OptionSet set(SimulationOptions::kSection);
+  copy.DescribeFields(&set);
+  return FormatConfig({&set});
+}
+
+SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const std::string& out_dir,
+                                       const SimulationWriteOptions& write_options) {
+  namespace fs = std::filesystem;
+  options.Check();
+  if (write_options.png_compression < 0 || write_options.png_compression > 9)
+    throw Error(fmt::format("png compression {} is outside 0..9", write_options.png_compression));
+  std::error_code ec;
+  const fs::path dir(out_dir);
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(fmt::format("cannot create output folder {}: {}", out_dir, ec.message()));
+  const fs::path frames_dir = dir / "frames";
+  if (write_options.write_frames) {
+    fs::create_directories(frames_dir, ec);
+    if (ec) throw Error(fmt::format("cannot create {}: {}", frames_dir.string(), ec.message()));
+  }
+  AtomicOutputFile gt_moving((dir / "gt_moving.txt").string());
+  AtomicOutputFile gt_static((dir / "gt_static.txt").string());
+  AtomicOutputFile homographies((dir / "homographies.txt").string());
+  WriteFileAtomically((dir / "scene.toml").string(), FormatSimulationConfig(options));
+
+  cv::VideoWriter video;
+  if (!write_options.video_path.empty()) {
+    const std::string ext = fs::path(write_options.video_path).extension().string();
+    const int fourcc = ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
+                                     : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+    if (!video.open(write_options.video_path, cv::CAP_FFMPEG, fourcc, options.fps,
+                    cv::Size(options.width, options.height), false))
+      throw Error(fmt::format("cannot open video {} for writing", write_options.video_path));
+  }
+
+  Stopwatch watch;
+  Simulator sim(options);
+  ProgressLine progress("frames", options.frames);
+  if (!write_options.progress) progress.set_enabled(false);
+  SimulationWriteSummary summary;
+  SimulatedFrame frame;
+  const std::vector<int> png_params{cv::IMWRITE_PNG_COMPRESSION, write_options.png_compression};
+  while (sim.Next(&frame)) {
+    if (write_options.write_frames) {
+      const std::string path = (frames_dir / fmt::format("{:06d}.png", frame.index)).string();
+      if (!cv::imwrite(path, frame.image, png_params))
+        throw Error(fmt::format("cannot write {}", path));
+    }
+    if (video.isOpened()) video.write(frame.image);
+    for (const SimulatedObject& obj : frame.objects) {
+      (obj.moving ? gt_moving : gt_static).Write(FormatMotGroundTruthLine(obj.gt));
+      ++(obj.moving ? summary.moving_boxes : summary.static_boxes);
+    }
+    homographies.Write(FormatHomographyLine(frame.index, frame.H_curr_from_prev));
+    gt_moving.Flush();
+    gt_static.Flush();
+    homographies.Flush();
+    ++summary.frames;
+    progress.Update(summary.frames);
+    if (StopRequested()) {
+      summary.stopped = true;
+      break;
+    }
+  }
+  progress.Finish();
+  if (video.isOpened()) video.release();
+  gt_moving.Commit();
+  gt_static.Commit();
+  homographies.Commit();
+  summary.seconds = watch.ElapsedMs() / 1000.0;
+  return summary;
+}
+
+}  // namespace aerostack

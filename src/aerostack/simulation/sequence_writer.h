@@ -1,0 +1,44 @@
+// Writes a simulated sequence to a folder that is itself a valid aerostack
+// input (io/frame_source.h treats a folder with a frames/ subfolder as one):
+//
+//   DIR/frames/000000.png ...  8-bit grey frames (unless only a video is asked for)
+//   DIR/gt_moving.txt          MOT gt lines of moving, at least partly visible vehicles
+//   DIR/gt_static.txt          the same for standing vehicles
+//   DIR/homographies.txt       one H_curr_from_prev line per frame (io/homography_io.h)
+//   DIR/scene.toml             every option used; `--config DIR/scene.toml`
+//                              reproduces the run
+//
+// Frames are 0-based. Text files appear atomically (util/atomic_file.h); a run
+// stopped by SIGINT/SIGTERM commits the frames it finished.
+#pragma once
+
+#include <string>
+
+#include "aerostack/simulation/simulator.h"
+
+namespace aerostack {
+
+struct SimulationWriteOptions {
+  bool write_frames = true;  // PNG frames under DIR/frames/
+  std::string video_path;    // also (or only) write a video here; "" = none
+  // Video codec by extension: .avi -> MJPG, .mp4/.mov/.mkv -> mp4v.
+  bool progress = true;     // progress line on stderr (terminals only)
+  int png_compression = 1;  // 0-9; 1 keeps writing fast
+};
+
+struct SimulationWriteSummary {
+  int frames = 0;
+  long long moving_boxes = 0;
+  long long static_boxes = 0;
+  double seconds = 0;
+  bool stopped = false;  // interrupted by a stop signal
+};
+
+// Throws aerostack::Error for bad options or an unwritable output.
+SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const std::string& out_dir,
+                                       const SimulationWriteOptions& write_options = {});
+
+// The [simulation] section of scene.toml for `options`.
+std::string FormatSimulationConfig(const SimulationOptions& options);
+
+}  // namespace aerostack

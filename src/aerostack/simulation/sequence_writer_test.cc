@@ -1,0 +1,87 @@
+// WriteSimulation writes a folder that the io readers take back unchanged:
+// frames equal the in-memory simulator's, gt and homography files hold its
+// ground truth, and scene.toml reproduces the options.
+#include "aerostack/simulation/sequence_writer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "aerostack/io/config.h"
+#include "aerostack/io/frame_source.h"
+#include "aerostack/io/ground_truth.h"
+#include "aerostack/io/homography_io.h"
+#include "aerostack/util/error.h"
+#include "aerostack/util/options.h"
+#include "aerostack/util/test_support.h"
+
+namespace aerostack {
+namespace {
+
+TEST(SequenceWriterTest, FolderRoundTripsThroughTheIoReaders) {
+  SimulationOptions o;
+  o.preset = "dense";
+  o.width = 480;
+  o.height = 320;
+  o.frames = 6;
+  o.seed = 5;
+  const std::string dir = testing::MakeTempDir();
+  SimulationWriteOptions w;
+  w.progress = false;
+  const SimulationWriteSummary summary = WriteSimulation(o, dir, w);
+  EXPECT_EQ(summary.frames, 6);
+
+  Simulator sim(o);
+  auto source = FrameSource::Open(dir);
+  ASSERT_TRUE(source->sidecar_dir().has_value());
+  const GroundTruth moving = ReadGroundTruth(dir + "/gt_moving.txt");
+  const GroundTruth standing = ReadGroundTruth(dir + "/gt_static.txt");
+  EXPECT_EQ(static_cast<long long>(moving.objects.size()), summary.moving_boxes);
+  EXPECT_EQ(static_cast<long long>(standing.objects.size()), summary.static_boxes);
+  EXPECT_GT(summary.moving_boxes, 0);
+  const auto homographies = ReadHomographies(dir + "/homographies.txt");
+  ASSERT_EQ(homographies.size(), 6u);
+  SimulatedFrame f;
+  cv::Mat read;
+  while (sim.Next(&f)) {
+    ASSERT_TRUE(source->Read(&read));
+    EXPECT_EQ(cv::countNonZero(read != f.image), 0) << "frame " << f.index;
+    const Homography& H = homographies.at(f.index);
+    for (int i = 0; i < 9; ++i)
+      EXPECT_NEAR(H.val[i], f.H_curr_from_prev.val[i], 1e-9 * (1 + std::abs(H.val[i])));
+    std::vector<GtObject> want_moving, got_moving = moving.Frame(f.index);
+    for (const auto& obj : f.objects)
+      if (obj.moving) want_moving.push_back(obj.gt);
+    ASSERT_EQ(got_moving.size(), want_moving.size());
+    for (size_t k = 0; k < want_moving.size(); ++k) {
+      EXPECT_EQ(got_moving[k].id, want_moving[k].id);
+      EXPECT_EQ(got_moving[k].box, want_moving[k].box);
+      EXPECT_EQ(got_moving[k].consider, want_moving[k].consider);
+      EXPECT_EQ(got_moving[k].object_class, want_moving[k].object_class);
+      EXPECT_NEAR(got_moving[k].visibility, want_moving[k].visibility, 1e-3);
+    }
+  }
+  EXPECT_FALSE(source->Read(&read));
+
+  // scene.toml restores every option.
+  SimulationOptions restored;
+  OptionSet set(SimulationOptions::kSection);
+  restored.DescribeFields(&set);
+  ApplyConfigFile(dir + "/scene.toml", {&set});
+  EXPECT_EQ(FormatSimulationConfig(restored), FormatSimulationConfig(o));
+  EXPECT_EQ(restored.preset, "dense");
+  EXPECT_EQ(restored.seed, 5);
+  EXPECT_EQ(restored.width, 480);
+}
+
+TEST(SequenceWriterTest, BadOptionsFailBeforeWriting) {
+  SimulationOptions o;
+  o.preset = "nowhere";
+  const std::string dir = testing::MakeTempDir() + "/out";
+  EXPECT_THROW(WriteSimulation(o, dir), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+}  // namespace
+}  // namespace aerostack
