@@ -73,7 +73,12 @@ ImageStack::ImageStack(StackArrangement arrangement, int width, int length, int 
   n_ = static_cast<size_t>(width) * static_cast<size_t>(length);
   inside_count_.assign(n_, 0);
   if (circular()) {
-    ring_.assign(n_ * static_cast<size_t>(height_), kOutsideFill);
+    // Slots start on 64-byte boundaries: the median kernels then load whole
+    // cache lines (unaligned slots cost ~40% in the one-pass kernel).
+    slot_stride_ = (n_ + 63) & ~size_t{63};
+    ring_.assign(slot_stride_ * static_cast<size_t>(height_) + 64, kOutsideFill);
+    const uintptr_t address = reinterpret_cast<uintptr_t>(ring_.data());
+    ring_base_ = ring_.data() + ((64 - address % 64) % 64);
     slot_all_inside_.assign(static_cast<size_t>(height_), 1);
     slot_inside_bits_.assign(((n_ + 7) / 8) * static_cast<size_t>(height_), 0);
     if (arrangement_ == StackArrangement::kCircularMean) sum16_.assign(n_, 0);
@@ -104,7 +109,7 @@ int ImageStack::height() const {
 cv::Mat ImageStack::PrepareNextLayer() {
   if (!circular()) return layer_;
   const size_t slot = static_cast<size_t>(next_slot_);
-  uint8_t* data = ring_.data() + slot * n_;
+  uint8_t* data = ring_base_ + slot * slot_stride_;
   if (layers_added_ >= height_) {
     if (arrangement_ == StackArrangement::kCircularMean) {
       for (size_t i = 0; i < n_; ++i) sum16_[i] = static_cast<uint16_t>(sum16_[i] - data[i]);
@@ -197,10 +202,13 @@ cv::Mat ImageStack::Stacked() {
       MeanFromSum(sum16_.data(), static_cast<uint32_t>(h), n_, dst);
       break;
     case StackArrangement::kCircularMedian:
-      if (median_state_ok_ && stacked_at_ + 1 == layers_added_) {
-        TemporalMedianIncremental(ring_.data(), h, n_, n_, median_state_.data());
+      if (kernel_ == MedianKernel::kNaive) {
+        TemporalMedianNaive(ring_base_, h, n_, slot_stride_, median_state_.data());
+      } else if (kernel_ == MedianKernel::kAuto && median_state_ok_ &&
+                 stacked_at_ + 1 == layers_added_) {
+        TemporalMedianIncremental(ring_base_, h, n_, slot_stride_, median_state_.data());
       } else {
-        TemporalMedianBitwise(ring_.data(), h, n_, n_, median_state_.data());
+        TemporalMedianBitwise(ring_base_, h, n_, slot_stride_, median_state_.data());
       }
       median_state_ok_ = true;
       std::memcpy(dst, median_state_.data(), n_);

@@ -36,6 +36,11 @@ enum class StackArrangement { kAccumulation, kCircularMean, kCircularMedian };
 const char* ToString(StackArrangement a);  // "accumulation", "mean", "median"
 bool FromString(std::string_view text, StackArrangement* a);
 
+// Which median kernel ImageStack uses (temporal_median.h). kAuto is the
+// production choice (one pass when possible, else bitwise); the others exist
+// for benchmarks and tests.
+enum class MedianKernel { kAuto, kBitwise, kNaive };
+
 // Grey value of stack pixels outside the frame [PAPER].
 constexpr uint8_t kOutsideFill = 127;
 
@@ -70,6 +75,8 @@ class ImageStack {
   cv::Mat Stacked();
   // 255 where more than half of the stacked layers were inside the frame.
   cv::Mat StackedValid();
+  void set_median_kernel(MedianKernel kernel) { kernel_ = kernel; }
+
   // Bytes held (ring, sums, results), for memory checks.
   size_t memory_bytes() const;
 
@@ -90,6 +97,8 @@ class ImageStack {
   int next_slot_ = 0;
 
   std::vector<uint8_t> ring_;              // height_ layers (circular arrangements)
+  uint8_t* ring_base_ = nullptr;           // first slot, 64-byte aligned
+  size_t slot_stride_ = 0;                 // bytes between slots
   std::vector<uint8_t> slot_all_inside_;   // per slot: 1 if the whole layer was inside
   std::vector<uint8_t> slot_inside_bits_;  // per slot in-frame mask, 1 bit per pixel
   std::vector<uint16_t> sum16_;            // circular mean
@@ -101,6 +110,7 @@ class ImageStack {
   cv::Mat stacked_, valid_;
   long long stacked_at_ = -1;  // layers_added_ when stacked_ was computed
   long long valid_at_ = -1;
+  MedianKernel kernel_ = MedianKernel::kAuto;
   bool median_state_ok_ = false;  // stacked_ holds the exact median at stacked_at_
   std::vector<uint8_t> median_state_;
 };

@@ -1,5 +1,7 @@
 #include "aerostack/stacking/stack_manager.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,7 +10,6 @@
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
-#include "aerostack/util/timer.h"
 
 namespace aerostack {
 
@@ -162,6 +163,23 @@ Suitability CheckSuitability(const StackingOptions& options, const MasterInfo& m
 
 namespace {
 
+// Thread CPU time, so that the stage times stay meaningful on a loaded
+// machine.
+class CpuStopwatch {
+ public:
+  CpuStopwatch() { Restart(); }
+  void Restart() { start_ = Now(); }
+  double ElapsedMs() const { return Now() - start_; }
+
+ private:
+  static double Now() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+  }
+  double start_ = 0;
+};
+
 // Freed stacks kept for reuse.
 constexpr size_t kMaxPooledStacks = 8;
 
@@ -218,6 +236,7 @@ struct StackManager::Impl {
   std::unordered_map<int64_t, int> index_of_track;
   std::vector<std::unique_ptr<ImageStack>> pool;
   int next_id = 0;
+  MedianKernel kernel = MedianKernel::kAuto;
 
   // Scratch kept across frames.
   std::vector<double> xs, ys, as, scratch;
@@ -291,10 +310,13 @@ struct StackManager::Impl {
       auto stack = std::move(pool.back());
       pool.pop_back();
       stack->Clear();
+      stack->set_median_kernel(kernel);
       return stack;
     }
-    return std::make_unique<ImageStack>(options.arrangement, options.AreaWidthPx(),
-                                        options.AreaLengthPx(), options.height);
+    auto stack = std::make_unique<ImageStack>(options.arrangement, options.AreaWidthPx(),
+                                              options.AreaLengthPx(), options.height);
+    stack->set_median_kernel(kernel);
+    return stack;
   }
 
   // Starts a master at (position, angle) owning motion vectors `members`
@@ -539,7 +561,9 @@ StackManager::StackManager(const StackingOptions& options)
 StackManager::~StackManager() = default;
 
 void StackManager::Reset() {
+  const MedianKernel kernel = impl_->kernel;
   impl_ = std::make_unique<Impl>(options_);
+  impl_->kernel = kernel;
   timings_ = {};
 }
 
@@ -547,7 +571,7 @@ void StackManager::Update(const cv::Mat& gray, const MotionFrame& motion) {
   AEROSTACK_CHECK(gray.type() == CV_8UC1 && !gray.empty());
   Impl& s = *impl_;
   timings_ = {};
-  Stopwatch watch;
+  CpuStopwatch watch;
   s.IndexTracks(motion);
   s.DropLost();
   timings_.drop_ms = watch.ElapsedMs();
@@ -586,7 +610,7 @@ void StackManager::SuitablePatches(const MotionFrame& motion, int c,
   AEROSTACK_CHECK(patches != nullptr);
   patches->clear();
   if (c < 0 || static_cast<size_t>(c) >= motion.clusters.size()) return;
-  Stopwatch watch;
+  CpuStopwatch watch;
   Impl& s = *impl_;
   for (size_t m = 0; m < s.infos.size(); ++m) {
     const MasterInfo& info = s.infos[m];
@@ -606,7 +630,7 @@ void StackManager::SuitablePatches(const MotionFrame& motion, int c,
 void StackManager::InitializeFromDetections(const std::vector<Detection>& detections,
                                             const MotionFrame& motion) {
   if (options_.init != StackInit::kDetections) return;
-  Stopwatch watch;
+  CpuStopwatch watch;
   Impl& s = *impl_;
   s.IndexTracks(motion);
   std::vector<int> inside;
@@ -678,6 +702,12 @@ size_t StackManager::memory_bytes() const {
   for (const auto& st : impl_->pool) bytes += st->memory_bytes();
   bytes += impl_->links.size() * (sizeof(int64_t) + sizeof(Impl::Link));
   return bytes;
+}
+
+void StackManager::set_median_kernel(MedianKernel kernel) {
+  impl_->kernel = kernel;
+  for (auto& st : impl_->states) st.stack->set_median_kernel(kernel);
+  for (auto& st : impl_->pool) st->set_median_kernel(kernel);
 }
 
 size_t StackManager::tracked_links() const { return impl_->links.size(); }

@@ -176,7 +176,8 @@ const char* ToString(Suitability s);
 Suitability CheckSuitability(const StackingOptions& options, const MasterInfo& master,
                              const MotionCluster& cluster);
 
-// Milliseconds spent in the last Update() (and SuitablePatches() since).
+// Thread CPU milliseconds spent in the last Update() (and in
+// SuitablePatches() and InitializeFromDetections() since).
 struct StackTimings {
   double drop_ms = 0;
   double pose_ms = 0;
@@ -217,6 +218,8 @@ class StackManager {
   int MasterOfTrack(int64_t track_id) const;
   const StackTimings& timings() const { return timings_; }
   const StackingOptions& options() const { return options_; }
+  // Median kernel of every stack (benchmarks; default kAuto).
+  void set_median_kernel(MedianKernel kernel);
   // Bytes held by stacks (live and pooled) and per-track state.
   size_t memory_bytes() const;
   size_t tracked_links() const;

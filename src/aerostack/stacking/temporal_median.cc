@@ -11,24 +11,26 @@ namespace aerostack {
 
 namespace {
 
-// Pixels per tile: with 50 layers a tile is 12.8 KB, so the 8 passes of the
-// bitwise search read the layers from L1.
-constexpr size_t kTile = 256;
+// Pixels per tile. The tile's accumulators (4 x 64 bytes for the one-pass
+// kernel, 3 x 64 for the bitwise one) fit the 16 SSE registers, so the layer
+// loop runs without spilling them; the layers of a tile (50 x 64 bytes) stay
+// in L1 across the 8 bitwise passes. Measured best among 16...512.
+constexpr size_t kTile = 64;
 
 void CheckArguments(const uint8_t* layers, int count, uint8_t* median) {
   AEROSTACK_CHECK(layers != nullptr && median != nullptr);
   AEROSTACK_CHECK_MSG(count >= 1 && count <= 255, "layer count must be in [1, 255]");
 }
 
-}  // namespace
+// 0xFF if `c`, else 0.
+inline uint8_t Mask(bool c) { return static_cast<uint8_t>(-static_cast<int>(c)); }
 
-void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t stride,
-                           uint8_t* median) {
-  CheckArguments(layers, count, median);
+void BitwisePlain(const uint8_t* layers, int count, size_t n, size_t stride, uint8_t* median) {
   const uint8_t k = static_cast<uint8_t>(LowerMedianRank(count));
-  alignas(32) uint8_t prefix[kTile];
-  alignas(32) uint8_t cand[kTile];
-  alignas(32) uint8_t below[kTile];
+  alignas(64) uint8_t prefix[kTile];
+  alignas(64) uint8_t cand[kTile];
+  alignas(64) uint8_t below[kTile];
+  alignas(64) uint8_t x[kTile];
   for (size_t t0 = 0; t0 < n; t0 += kTile) {
     const size_t len = std::min(kTile, n - t0);
     std::memset(prefix, 0, sizeof(prefix));
@@ -36,18 +38,17 @@ void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t st
       const uint8_t bit = static_cast<uint8_t>(1u << b);
       for (size_t i = 0; i < kTile; ++i) cand[i] = prefix[i] | bit;
       std::memset(below, 0, sizeof(below));
-      int l = 0;
-      for (; l + 2 <= count; l += 2) {
-        const uint8_t* x0 = layers + static_cast<size_t>(l) * stride + t0;
-        const uint8_t* x1 = x0 + stride;
-        for (size_t i = 0; i < len; ++i) {
-          below[i] = static_cast<uint8_t>(below[i] + (x0[i] < cand[i]) + (x1[i] < cand[i]));
+      for (int l = 0; l < count; ++l) {
+        const uint8_t* layer = layers + static_cast<size_t>(l) * stride + t0;
+        if (len == kTile) {
+          for (size_t i = 0; i < kTile; ++i)
+            below[i] = static_cast<uint8_t>(below[i] - Mask(layer[i] < cand[i]));
+        } else {
+          std::memset(x, 255, sizeof(x));
+          std::memcpy(x, layer, len);
+          for (size_t i = 0; i < kTile; ++i)
+            below[i] = static_cast<uint8_t>(below[i] - Mask(x[i] < cand[i]));
         }
-      }
-      for (; l < count; ++l) {
-        const uint8_t* x = layers + static_cast<size_t>(l) * stride + t0;
-        for (size_t i = 0; i < len; ++i)
-          below[i] = static_cast<uint8_t>(below[i] + (x[i] < cand[i]));
       }
       for (size_t i = 0; i < kTile; ++i) prefix[i] = below[i] <= k ? cand[i] : prefix[i];
     }
@@ -55,39 +56,161 @@ void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t st
   }
 }
 
-void TemporalMedianIncremental(const uint8_t* layers, int count, size_t n, size_t stride,
-                               uint8_t* median) {
-  CheckArguments(layers, count, median);
+void IncrementalPlain(const uint8_t* layers, int count, size_t n, size_t stride, uint8_t* median) {
   const uint8_t k = static_cast<uint8_t>(LowerMedianRank(count));
-  alignas(32) uint8_t lt[kTile];
-  alignas(32) uint8_t eq[kTile];
-  alignas(32) uint8_t pred[kTile];
-  alignas(32) uint8_t succ[kTile];
+  alignas(64) uint8_t m[kTile];
+  alignas(64) uint8_t lt[kTile];    // #{x < m}
+  alignas(64) uint8_t le[kTile];    // #{x <= m}
+  alignas(64) uint8_t pred[kTile];  // max{x < m}, 0 if none
+  alignas(64) uint8_t succ[kTile];  // min{x > m}, 255 if none
+  alignas(64) uint8_t x[kTile];
   for (size_t t0 = 0; t0 < n; t0 += kTile) {
     const size_t len = std::min(kTile, n - t0);
-    uint8_t* m = median + t0;
+    std::memset(m, 0, sizeof(m));
+    std::memcpy(m, median + t0, len);
     std::memset(lt, 0, sizeof(lt));
-    std::memset(eq, 0, sizeof(eq));
+    std::memset(le, 0, sizeof(le));
     std::memset(pred, 0, sizeof(pred));
     std::memset(succ, 255, sizeof(succ));
     for (int l = 0; l < count; ++l) {
-      const uint8_t* x = layers + static_cast<size_t>(l) * stride + t0;
-      for (size_t i = 0; i < len; ++i) {
-        const uint8_t xi = x[i];
-        const uint8_t mi = m[i];
-        lt[i] = static_cast<uint8_t>(lt[i] + (xi < mi));
-        eq[i] = static_cast<uint8_t>(eq[i] + (xi == mi));
-        const uint8_t below = xi < mi ? xi : 0;
-        const uint8_t above = xi > mi ? xi : 255;
-        pred[i] = std::max(pred[i], below);
-        succ[i] = std::min(succ[i], above);
+      const uint8_t* layer = layers + static_cast<size_t>(l) * stride + t0;
+      if (len < kTile) {
+        std::memset(x, 0, sizeof(x));
+        std::memcpy(x, layer, len);
+        layer = x;
+      }
+      for (size_t i = 0; i < kTile; ++i) {
+        const uint8_t xi = layer[i];
+        const uint8_t below = Mask(xi < m[i]);
+        const uint8_t upto = Mask(xi <= m[i]);
+        lt[i] = static_cast<uint8_t>(lt[i] - below);
+        le[i] = static_cast<uint8_t>(le[i] - upto);
+        pred[i] = std::max(pred[i], static_cast<uint8_t>(xi & below));
+        succ[i] = std::min(succ[i], static_cast<uint8_t>(xi | upto));
       }
     }
     for (size_t i = 0; i < len; ++i) {
-      const uint8_t le = static_cast<uint8_t>(lt[i] + eq[i]);
-      m[i] = k < lt[i] ? pred[i] : (k >= le ? succ[i] : m[i]);
+      median[t0 + i] = k < lt[i] ? pred[i] : (k >= le[i] ? succ[i] : m[i]);
     }
   }
+}
+
+#if defined(__GNUC__) || defined(__clang__)
+#define AEROSTACK_VECTOR_KERNELS 1
+// Plain loops keep the per-tile accumulators in memory (GCC does not promote
+// arrays to registers), so the main kernels use the compilers' portable
+// vector types: 16 uint8 lanes, compiled to SSE2/SSE4 (or NEON), no
+// intrinsics. The plain kernels above handle the tail and other compilers.
+using U8x16 = uint8_t __attribute__((vector_size(16)));
+using I8x16 = int8_t __attribute__((vector_size(16)));
+
+inline U8x16 Load(const uint8_t* p) {
+  U8x16 v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+inline void Store(uint8_t* p, U8x16 v) { std::memcpy(p, &v, sizeof(v)); }
+inline U8x16 Splat(uint8_t v) { return U8x16{} + v; }
+inline U8x16 Max(U8x16 a, U8x16 b) { return a > b ? a : b; }
+
+// Pixels per step: 2 vectors; the accumulators (12 registers) stay in
+// registers across the layer loop. Signed compares after flipping the sign
+// bit are one instruction each on SSE.
+constexpr size_t kVectors = 2;
+constexpr size_t kStep = 16 * kVectors;
+
+// Returns the number of pixels done (a multiple of kStep).
+size_t IncrementalVector(const uint8_t* layers, int count, size_t n, size_t stride,
+                         uint8_t* median) {
+  const U8x16 k = Splat(static_cast<uint8_t>(LowerMedianRank(count)));
+  const U8x16 total = Splat(static_cast<uint8_t>(count));
+  const U8x16 flip = Splat(0x80);
+  size_t t0 = 0;
+  for (; t0 + kStep <= n; t0 += kStep) {
+    U8x16 m[kVectors], pred[kVectors], inv_succ[kVectors];
+    I8x16 m_s[kVectors], lt[kVectors], gt[kVectors];
+    for (size_t j = 0; j < kVectors; ++j) {
+      m[j] = Load(median + t0 + 16 * j);
+      m_s[j] = reinterpret_cast<I8x16>(m[j] ^ flip);
+      lt[j] = gt[j] = I8x16{};
+      pred[j] = inv_succ[j] = U8x16{};
+    }
+    const uint8_t* layer = layers + t0;
+    for (int l = 0; l < count; ++l, layer += stride) {
+      for (size_t j = 0; j < kVectors; ++j) {
+        const U8x16 x = Load(layer + 16 * j);
+        const I8x16 x_s = reinterpret_cast<I8x16>(x ^ flip);
+        const I8x16 below = x_s < m_s[j];  // -1 where x < m
+        const I8x16 above = x_s > m_s[j];
+        lt[j] -= below;
+        gt[j] -= above;
+        pred[j] = Max(pred[j], x & reinterpret_cast<U8x16>(below));
+        inv_succ[j] = Max(inv_succ[j], ~x & reinterpret_cast<U8x16>(above));  // 255 - min{x > m}
+      }
+    }
+    for (size_t j = 0; j < kVectors; ++j) {
+      const U8x16 lt_u = reinterpret_cast<U8x16>(lt[j]);
+      const U8x16 le_u = total - reinterpret_cast<U8x16>(gt[j]);
+      const U8x16 result = k < lt_u ? pred[j] : (k >= le_u ? ~inv_succ[j] : m[j]);
+      Store(median + t0 + 16 * j, result);
+    }
+  }
+  return t0;
+}
+
+size_t BitwiseVector(const uint8_t* layers, int count, size_t n, size_t stride, uint8_t* median) {
+  constexpr size_t kBitVectors = 4;  // 3 x 4 registers
+  constexpr size_t kBitStep = 16 * kBitVectors;
+  const U8x16 k = Splat(static_cast<uint8_t>(LowerMedianRank(count)));
+  const U8x16 flip = Splat(0x80);
+  size_t t0 = 0;
+  for (; t0 + kBitStep <= n; t0 += kBitStep) {
+    U8x16 prefix[kBitVectors] = {};
+    for (int b = 7; b >= 0; --b) {
+      const uint8_t bit = static_cast<uint8_t>(1u << b);
+      U8x16 cand[kBitVectors];
+      I8x16 cand_s[kBitVectors], below[kBitVectors];
+      for (size_t j = 0; j < kBitVectors; ++j) {
+        cand[j] = prefix[j] | bit;
+        cand_s[j] = reinterpret_cast<I8x16>(cand[j] ^ flip);
+        below[j] = I8x16{};
+      }
+      const uint8_t* layer = layers + t0;
+      for (int l = 0; l < count; ++l, layer += stride) {
+        for (size_t j = 0; j < kBitVectors; ++j) {
+          below[j] -= reinterpret_cast<I8x16>(Load(layer + 16 * j) ^ flip) < cand_s[j];
+        }
+      }
+      for (size_t j = 0; j < kBitVectors; ++j) {
+        prefix[j] = reinterpret_cast<U8x16>(below[j]) <= k ? cand[j] : prefix[j];
+      }
+    }
+    for (size_t j = 0; j < kBitVectors; ++j) Store(median + t0 + 16 * j, prefix[j]);
+  }
+  return t0;
+}
+#endif
+
+}  // namespace
+
+void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t stride,
+                           uint8_t* median) {
+  CheckArguments(layers, count, median);
+  size_t done = 0;
+#ifdef AEROSTACK_VECTOR_KERNELS
+  done = BitwiseVector(layers, count, n, stride, median);
+#endif
+  if (done < n) BitwisePlain(layers + done, count, n - done, stride, median + done);
+}
+
+void TemporalMedianIncremental(const uint8_t* layers, int count, size_t n, size_t stride,
+                               uint8_t* median) {
+  CheckArguments(layers, count, median);
+  size_t done = 0;
+#ifdef AEROSTACK_VECTOR_KERNELS
+  done = IncrementalVector(layers, count, n, stride, median);
+#endif
+  if (done < n) IncrementalPlain(layers + done, count, n - done, stride, median + done);
 }
 
 void TemporalMedianNaive(const uint8_t* layers, int count, size_t n, size_t stride,

@@ -48,19 +48,21 @@ class MedianPatternTest : public ::testing::TestWithParam<Pattern> {};
 TEST_P(MedianPatternTest, BitwiseAndNaiveEqualNthElementForEveryCount) {
   const unsigned seed = 1234u + static_cast<unsigned>(GetParam());
   std::mt19937 rng(seed);
-  const size_t n = 777;  // not a multiple of the tile size
-  const size_t stride = n + 13;
-  for (int count : {1, 2, 3, 4, 7, 24, 25, 49, 50, 51, 64, 255}) {
-    std::vector<uint8_t> layers(stride * count, 99);
-    for (int l = 0; l < count; ++l) {
-      for (size_t i = 0; i < n; ++i) layers[l * stride + i] = Draw(GetParam(), &rng, i, l);
+  // Sizes below, at and above the vector step (32/64 px) and a tail.
+  for (size_t n : {size_t{1}, size_t{63}, size_t{777}}) {
+    const size_t stride = n + 13;
+    for (int count : {1, 2, 3, 4, 7, 24, 25, 49, 50, 51, 64, 255}) {
+      std::vector<uint8_t> layers(stride * count, 99);
+      for (int l = 0; l < count; ++l) {
+        for (size_t i = 0; i < n; ++i) layers[l * stride + i] = Draw(GetParam(), &rng, i, l);
+      }
+      const std::vector<uint8_t> expected = OracleMedian(layers, count, n, stride);
+      std::vector<uint8_t> bitwise(n, 1), naive(n, 2);
+      TemporalMedianBitwise(layers.data(), count, n, stride, bitwise.data());
+      TemporalMedianNaive(layers.data(), count, n, stride, naive.data());
+      EXPECT_EQ(bitwise, expected) << "count " << count << " seed " << seed;
+      EXPECT_EQ(naive, expected) << "count " << count << " seed " << seed;
     }
-    const std::vector<uint8_t> expected = OracleMedian(layers, count, n, stride);
-    std::vector<uint8_t> bitwise(n, 1), naive(n, 2);
-    TemporalMedianBitwise(layers.data(), count, n, stride, bitwise.data());
-    TemporalMedianNaive(layers.data(), count, n, stride, naive.data());
-    EXPECT_EQ(bitwise, expected) << "count " << count << " seed " << seed;
-    EXPECT_EQ(naive, expected) << "count " << count << " seed " << seed;
   }
 }
 
@@ -69,21 +71,22 @@ TEST_P(MedianPatternTest, BitwiseAndNaiveEqualNthElementForEveryCount) {
 TEST_P(MedianPatternTest, IncrementalFollowsACircularBufferExactly) {
   const unsigned seed = 99u + static_cast<unsigned>(GetParam());
   std::mt19937 rng(seed);
-  const size_t n = 600;
-  for (int H : {1, 2, 5, 50}) {
-    std::vector<uint8_t> ring(n * H, 0);
-    std::vector<uint8_t> incremental(n, 0);
-    for (int t = 0; t < 3 * H + 7; ++t) {
-      const int slot = t % H;
-      for (size_t i = 0; i < n; ++i) ring[slot * n + i] = Draw(GetParam(), &rng, i, t);
-      const int count = std::min(t + 1, H);
-      if (t == 0) {
-        TemporalMedianBitwise(ring.data(), count, n, n, incremental.data());
-      } else {
-        TemporalMedianIncremental(ring.data(), count, n, n, incremental.data());
+  for (size_t n : {size_t{31}, size_t{600}}) {
+    for (int H : {1, 2, 5, 50}) {
+      std::vector<uint8_t> ring(n * H, 0);
+      std::vector<uint8_t> incremental(n, 0);
+      for (int t = 0; t < 3 * H + 7; ++t) {
+        const int slot = t % H;
+        for (size_t i = 0; i < n; ++i) ring[slot * n + i] = Draw(GetParam(), &rng, i, t);
+        const int count = std::min(t + 1, H);
+        if (t == 0) {
+          TemporalMedianBitwise(ring.data(), count, n, n, incremental.data());
+        } else {
+          TemporalMedianIncremental(ring.data(), count, n, n, incremental.data());
+        }
+        ASSERT_EQ(incremental, OracleMedian(ring, count, n, n))
+            << "H " << H << " t " << t << " seed " << seed;
       }
-      ASSERT_EQ(incremental, OracleMedian(ring, count, n, n))
-          << "H " << H << " t " << t << " seed " << seed;
     }
   }
 }
