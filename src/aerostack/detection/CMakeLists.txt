@@ -18,6 +18,9 @@ aerostack_add_test(NAME detection/roi_patch_test SOURCES roi_patch_test.cc DEPS 
 aerostack_add_test(NAME detection/lbp_gradient_test SOURCES lbp_gradient_test.cc DEPS aerostack_detection)
 aerostack_add_test(NAME detection/segmentation_test SOURCES segmentation_test.cc DEPS aerostack_detection)
 aerostack_add_test(NAME detection/postprocess_test SOURCES postprocess_test.cc DEPS aerostack_detection)
+# Needs the simulator (test-only dependency; the library does not link it).
+aerostack_add_test(NAME detection/segmentation_sim_test SOURCES segmentation_sim_test.cc
+                   DEPS aerostack_detection aerostack_simulation)
 
 # --- Vehicle detector: ICF channels + Real AdaBoost (METHOD.md item 5) ---
 target_sources(aerostack_detection PRIVATE
