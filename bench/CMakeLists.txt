@@ -1,3 +1,7 @@
 # Benchmarks: executables that print accuracy and time with their command.
+add_executable(stacking_bench stacking_bench.cc)
+target_link_libraries(stacking_bench PRIVATE aerostack_stacking CLI11::CLI11)
+add_executable(simulation_bench simulation_bench.cc)
+target_link_libraries(simulation_bench PRIVATE aerostack_simulation CLI11::CLI11)
 add_executable(segmentation_bench segmentation_bench.cc)
 target_link_libraries(segmentation_bench PRIVATE aerostack_detection aerostack_simulation CLI11::CLI11)
