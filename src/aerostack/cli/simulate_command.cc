@@ -37,8 +37,8 @@ void ParseSize(const std::string& text, int* width, int* height) {
 
 CommandRun SetUp(CLI::App* sub) {
   struct State {
-    std::string preset, out, video, size, config, fault;
-    int frames = 0, seed = 0;
+    std::string preset, out, video, size, config, fault, preview;
+    int frames = 0, seed = 0, preview_frame = 0;
     std::vector<std::string> assignments;
     bool no_frames = false, quiet_progress = false;
   };
@@ -58,6 +58,9 @@ CommandRun SetUp(CLI::App* sub) {
                   "inject a fault: black|uniform|cut|frozen|dropped|blur|fast_rotation|zoom");
   sub->add_option("--config", st->config, "scene.toml (or any config) to start from");
   sub->add_option("--set", st->assignments, "override one option: [simulation.]key=value");
+  sub->add_option("--preview", st->preview,
+                  "save one frame with its ground-truth boxes drawn (colour PNG)");
+  sub->add_option("--preview-frame", st->preview_frame, "frame for --preview (default 0)");
   sub->add_flag("--no-progress", st->quiet_progress, "no progress line");
   return [st, sub] {
     SimulationOptions options;
@@ -82,6 +85,8 @@ CommandRun SetUp(CLI::App* sub) {
     write.write_frames = !st->no_frames;
     write.video_path = st->video;
     write.progress = !st->quiet_progress;
+    write.preview_path = st->preview;
+    write.preview_frame = st->preview_frame;
     InstallStopSignalHandlers();
     const SimulationWriteSummary s = WriteSimulation(options, st->out, write);
     std::printf(

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "aerostack/io/config.h"
@@ -24,10 +25,30 @@ std::string FormatSimulationConfig(const SimulationOptions& options) {
   return FormatConfig({&set});
 }
 
+cv::Mat DrawGroundTruth(const SimulatedFrame& frame) {
+  cv::Mat out;
+  cv::cvtColor(frame.image, out, cv::COLOR_GRAY2BGR);
+  for (const SimulatedObject& obj : frame.objects) {
+    const cv::Scalar colour = !obj.gt.consider ? cv::Scalar(0, 230, 255)
+                              : obj.moving     ? cv::Scalar(0, 220, 0)
+                                               : cv::Scalar(255, 120, 0);
+    const Box& b = obj.gt.box;
+    cv::rectangle(out,
+                  cv::Rect(static_cast<int>(b.x) - 1, static_cast<int>(b.y) - 1,
+                           static_cast<int>(b.w) + 2, static_cast<int>(b.h) + 2),
+                  colour, 1);
+  }
+  return out;
+}
+
 SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const std::string& out_dir,
                                        const SimulationWriteOptions& write_options) {
   namespace fs = std::filesystem;
   options.Check();
+  if (!write_options.preview_path.empty() &&
+      (write_options.preview_frame < 0 || write_options.preview_frame >= options.frames))
+    throw Error(fmt::format("preview frame {} is outside 0..{}", write_options.preview_frame,
+                            options.frames - 1));
   if (write_options.png_compression < 0 || write_options.png_compression > 9)
     throw Error(fmt::format("png compression {} is outside 0..9", write_options.png_compression));
   std::error_code ec;
@@ -68,6 +89,10 @@ SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const s
         throw Error(fmt::format("cannot write {}", path));
     }
     if (video.isOpened()) video.write(frame.image);
+    if (!write_options.preview_path.empty() && frame.index == write_options.preview_frame &&
+        !cv::imwrite(write_options.preview_path, DrawGroundTruth(frame),
+                     {cv::IMWRITE_PNG_COMPRESSION, 9}))
+      throw Error(fmt::format("cannot write {}", write_options.preview_path));
     for (const SimulatedObject& obj : frame.objects) {
       (obj.moving ? gt_moving : gt_static).Write(FormatMotGroundTruthLine(obj.gt));
       ++(obj.moving ? summary.moving_boxes : summary.static_boxes);

@@ -12,6 +12,7 @@
 // stopped by SIGINT/SIGTERM commits the frames it finished.
 #pragma once
 
+#include <opencv2/core/mat.hpp>
 #include <string>
 
 #include "aerostack/simulation/simulator.h"
@@ -24,6 +25,10 @@ struct SimulationWriteOptions {
   // Video codec by extension: .avi -> MJPG, .mp4/.mov/.mkv -> mp4v.
   bool progress = true;     // progress line on stderr (terminals only)
   int png_compression = 1;  // 0-9; 1 keeps writing fast
+  // Also save frame `preview_frame` with its ground-truth boxes drawn
+  // (DrawGroundTruth) as a colour PNG here; "" = none.
+  std::string preview_path;
+  int preview_frame = 0;
 };
 
 struct SimulationWriteSummary {
@@ -37,6 +42,10 @@ struct SimulationWriteSummary {
 // Throws aerostack::Error for bad options or an unwritable output.
 SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const std::string& out_dir,
                                        const SimulationWriteOptions& write_options = {});
+
+// Colour copy of the frame with its ground truth: moving vehicles green,
+// standing ones blue, do-not-care (two-wheelers) yellow, 1 px boxes.
+cv::Mat DrawGroundTruth(const SimulatedFrame& frame);
 
 // The [simulation] section of scene.toml for `options`.
 std::string FormatSimulationConfig(const SimulationOptions& options);
