@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -108,6 +112,70 @@ TEST(DetectorTrainingTest, BadInputsAreErrors) {
   o.drone_dir.clear();
   o.gt_video = "x.mp4";
   EXPECT_THROW(o.Check(), Error);  // no gt
+}
+
+}  // namespace
+}  // namespace aerostack
+
+namespace aerostack {
+namespace {
+
+// The shipped model (models/README.md) against the current channel code: on
+// every 25th drone image, upright vehicle crops must outscore background
+// crops. Guards against changing the features without retraining the model.
+TEST(DetectorTrainingTest, ShippedModelSeparatesDroneVehiclesFromBackground) {
+  const auto dir = testing::SharedDataPath("data/drone_vehicles");
+  if (!dir) GTEST_SKIP() << "../shared/data/drone_vehicles not found";
+  const DetectorModel model = LoadDetectorModel(DefaultDetectorModelPath());
+  EXPECT_EQ(model.trees.num_trees(), 256);
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(*dir + "/images")) {
+    names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  std::vector<double> scores;
+  std::vector<int> labels;
+  std::mt19937 rng(12);
+  ChannelScratch scratch;
+  ChannelImage ch;
+  cv::Mat crop;
+  auto score = [&](const cv::Mat& img, cv::Point2d c, double dir) {
+    ExtractUprightCrop(img, c, dir, 1.0, false, 16, 32, 8, &crop);
+    ComputeChannels(model.channels, crop, &scratch, &ch);
+    const auto offsets = WindowFeatureOffsets(model.channels, 16, 32, ch.cells_w, ch.cells_h);
+    return model.trees.Score(ch.data.data() + 4 * ch.cells_w + 4, offsets.data());
+  };
+  for (size_t i = 0; i < names.size(); i += 25) {
+    const cv::Mat full = cv::imread(*dir + "/images/" + names[i] + ".jpg", cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(full.empty());
+    cv::Mat img;
+    cv::resize(full, img, cv::Size(), 1.0 / 6, 1.0 / 6, cv::INTER_AREA);
+    std::ifstream in(*dir + "/labels/" + names[i] + ".txt");
+    std::vector<Box> boxes;
+    int cls;
+    double cx, cy, w, h;
+    while (in >> cls >> cx >> cy >> w >> h) {
+      const Box b{(cx - w / 2) * img.cols, (cy - h / 2) * img.rows, w * img.cols, h * img.rows};
+      boxes.push_back(b);
+      if (std::max(b.w, b.h) < 1.4 * std::min(b.w, b.h) || b.x < 1 || b.y < 1 ||
+          b.right() > img.cols - 1 || b.bottom() > img.rows - 1) {
+        continue;
+      }
+      scores.push_back(score(img, b.center(), b.w > b.h ? 0.0 : M_PI / 2));
+      labels.push_back(1);
+    }
+    for (int k = 0; k < 20; ++k) {
+      const cv::Point2d c(rng() % img.cols, rng() % img.rows);
+      const Box around{c.x - 8, c.y - 8, 16, 16};
+      bool clear = true;
+      for (const Box& b : boxes) clear &= IntersectionArea(around, b) == 0;
+      if (!clear) continue;
+      scores.push_back(score(img, c, (rng() % 360) * M_PI / 180));
+      labels.push_back(-1);
+    }
+  }
+  ASSERT_GT(std::count(labels.begin(), labels.end(), 1), 50);
+  EXPECT_GT(RocAuc(scores, labels), 0.98);
 }
 
 }  // namespace
