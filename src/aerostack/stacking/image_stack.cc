@@ -41,29 +41,122 @@ Affine2 OpenCvMapFromBoxConvention(const Affine2& A) {
   return M;
 }
 
-bool InFrameMask(const Affine2& A, cv::Size stack_size, cv::Size frame, cv::Mat* mask) {
-  const double W = frame.width, H = frame.height;
-  bool all_inside = true;
-  for (double v : {0.5, stack_size.height - 0.5}) {
-    for (double u : {0.5, stack_size.width - 0.5}) {
-      const cv::Point2d p = Apply(A, {u, v});
-      if (!(p.x >= 0 && p.x < W && p.y >= 0 && p.y < H)) all_inside = false;
-    }
+namespace {
+
+// Narrows [*lo, *hi) to the u with min <= x0 + a u <= max.
+void ClipInterval(double x0, double a, double min, double max, double* lo, double* hi) {
+  if (std::abs(a) < 1e-12) {
+    if (x0 < min || x0 > max) *hi = *lo;
+    return;
   }
-  if (all_inside) return true;  // the area is convex: its pixel centres are inside too
+  double u0 = (min - x0) / a, u1 = (max - x0) / a;
+  if (u0 > u1) std::swap(u0, u1);
+  *lo = std::max(*lo, u0);
+  *hi = std::min(*hi, u1);
+}
+
+}  // namespace
+
+bool InFrameRows(const Affine2& A, cv::Size stack_size, cv::Size frame, std::vector<int>* rows) {
+  const double W = frame.width, H = frame.height;
+  const int width = stack_size.width;
+  rows->resize(2 * static_cast<size_t>(stack_size.height));
+  bool all_inside = true;
+  for (int v = 0; v < stack_size.height; ++v) {
+    const double vc = v + 0.5;
+    // Exactly the per-pixel test of Apply(A, (u + 1/2, v + 1/2)).
+    auto inside = [&](int u) {
+      const double uc = u + 0.5;
+      const double x = A(0, 0) * uc + A(0, 1) * vc + A(0, 2);
+      const double y = A(1, 0) * uc + A(1, 1) * vc + A(1, 2);
+      return x >= 0 && x < W && y >= 0 && y < H;
+    };
+    double lo = 0.5, hi = width - 0.5;
+    ClipInterval(A(0, 1) * vc + A(0, 2), A(0, 0), 0.0, W, &lo, &hi);
+    ClipInterval(A(1, 1) * vc + A(1, 2), A(1, 0), 0.0, H, &lo, &hi);
+    int u_lo = width, u_hi = width;
+    if (lo <= hi) {
+      u_lo = std::clamp(static_cast<int>(std::ceil(lo - 0.5)), 0, width);
+      u_hi = std::clamp(static_cast<int>(std::floor(hi - 0.5)) + 1, u_lo, width);
+      // Settle the ends with the exact test (rounding of the division).
+      while (u_lo < u_hi && !inside(u_lo)) ++u_lo;
+      while (u_lo > 0 && inside(u_lo - 1)) --u_lo;
+      while (u_hi > u_lo && !inside(u_hi - 1)) --u_hi;
+      while (u_hi < width && inside(u_hi)) ++u_hi;
+      if (u_lo == u_hi) u_lo = u_hi = width;
+    }
+    (*rows)[2 * v] = u_lo;
+    (*rows)[2 * v + 1] = u_hi;
+    if (u_lo != 0 || u_hi != width) all_inside = false;
+  }
+  return all_inside;
+}
+
+bool InFrameMask(const Affine2& A, cv::Size stack_size, cv::Size frame, cv::Mat* mask) {
+  std::vector<int> rows;
+  if (InFrameRows(A, stack_size, frame, &rows)) return true;
   mask->create(stack_size, CV_8UC1);
+  mask->setTo(0);
   for (int v = 0; v < stack_size.height; ++v) {
     uint8_t* row = mask->ptr<uint8_t>(v);
-    const double vc = v + 0.5;
-    double x = A(0, 0) * 0.5 + A(0, 1) * vc + A(0, 2);
-    double y = A(1, 0) * 0.5 + A(1, 1) * vc + A(1, 2);
-    for (int u = 0; u < stack_size.width; ++u) {
-      row[u] = (x >= 0 && x < W && y >= 0 && y < H) ? 255 : 0;
-      x += A(0, 0);
-      y += A(1, 0);
-    }
+    std::fill(row + rows[2 * v], row + rows[2 * v + 1], uint8_t{255});
   }
   return false;
+}
+
+bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat* layer,
+                   std::vector<int>* rows) {
+  AEROSTACK_CHECK(gray.type() == CV_8UC1 && !gray.empty() && layer->type() == CV_8UC1);
+  const int width = layer->cols, length = layer->rows;
+  const Affine2 M = OpenCvMapFromBoxConvention(image_from_stack);
+  const int W = gray.cols, H = gray.rows;
+  const bool all_inside = InFrameRows(image_from_stack, layer->size(), gray.size(), rows);
+  // Fixed point 16.16 for the positions, 10-bit bilinear weights.
+  const int64_t dX = std::llround(M(0, 0) * 65536.0), dY = std::llround(M(1, 0) * 65536.0);
+  const uint8_t* base = gray.ptr<uint8_t>(0);
+  const size_t step = gray.step[0];
+  // Bilinear with 127 for neighbours outside the frame (BORDER_CONSTANT).
+  auto careful = [&](double x, double y) -> uint8_t {
+    if (!(x > -1 && x < W && y > -1 && y < H)) return kOutsideFill;
+    const double fx0 = std::floor(x), fy0 = std::floor(y);
+    const int ix = static_cast<int>(fx0), iy = static_cast<int>(fy0);
+    const double fx = x - fx0, fy = y - fy0;
+    auto at = [&](int c, int r) -> double {
+      return c >= 0 && c < W && r >= 0 && r < H ? base[r * step + c] : kOutsideFill;
+    };
+    const double top = at(ix, iy) + fx * (at(ix + 1, iy) - at(ix, iy));
+    const double bottom = at(ix, iy + 1) + fx * (at(ix + 1, iy + 1) - at(ix, iy + 1));
+    return static_cast<uint8_t>(std::lround(top + fy * (bottom - top)));
+  };
+  for (int v = 0; v < length; ++v) {
+    uint8_t* out = layer->ptr<uint8_t>(v);
+    const int in_lo = (*rows)[2 * v], in_hi = (*rows)[2 * v + 1];
+    const double x0 = M(0, 1) * v + M(0, 2), y0 = M(1, 1) * v + M(1, 2);
+    // u where all four bilinear neighbours are inside, with a 1 px margin
+    // and 0.05 px for the fixed-point drift along the row; the rest of the
+    // inside run takes the careful path.
+    double lo = 0, hi = width;
+    ClipInterval(x0, M(0, 0), 0.05, W - 1.05, &lo, &hi);
+    ClipInterval(y0, M(1, 0), 0.05, H - 1.05, &lo, &hi);
+    int u_lo = std::clamp(static_cast<int>(std::ceil(lo)) + 1, in_lo, in_hi);
+    int u_hi = std::clamp(static_cast<int>(std::floor(hi)) - 1, in_lo, in_hi);
+    if (u_hi < u_lo) u_hi = u_lo = in_hi;
+    std::fill(out, out + in_lo, kOutsideFill);
+    for (int u = in_lo; u < u_lo; ++u) out[u] = careful(x0 + M(0, 0) * u, y0 + M(1, 0) * u);
+    int64_t X = std::llround((x0 + M(0, 0) * u_lo) * 65536.0);
+    int64_t Y = std::llround((y0 + M(1, 0) * u_lo) * 65536.0);
+    for (int u = u_lo; u < u_hi; ++u, X += dX, Y += dY) {
+      const int ix = static_cast<int>(X >> 16), iy = static_cast<int>(Y >> 16);
+      const int fx = static_cast<int>((X >> 6) & 1023), fy = static_cast<int>((Y >> 6) & 1023);
+      const uint8_t* p = base + static_cast<size_t>(iy) * step + ix;
+      const int top = p[0] * 1024 + (p[1] - p[0]) * fx;
+      const int bottom = p[step] * 1024 + (p[step + 1] - p[step]) * fx;
+      out[u] = static_cast<uint8_t>((top * 1024 + (bottom - top) * fy + (1 << 19)) >> 20);
+    }
+    for (int u = u_hi; u < in_hi; ++u) out[u] = careful(x0 + M(0, 0) * u, y0 + M(1, 0) * u);
+    std::fill(out + in_hi, out + width, kOutsideFill);
+  }
+  return all_inside;
 }
 
 ImageStack::ImageStack(StackArrangement arrangement, int width, int length, int height)
@@ -71,7 +164,7 @@ ImageStack::ImageStack(StackArrangement arrangement, int width, int length, int 
   AEROSTACK_CHECK(width >= 1 && length >= 1);
   AEROSTACK_CHECK(height >= 1 && height <= 255);
   n_ = static_cast<size_t>(width) * static_cast<size_t>(length);
-  inside_count_.assign(n_, 0);
+  outside_count_.assign(n_, 0);
   if (circular()) {
     // Slots start on 64-byte boundaries: the median kernels then load whole
     // cache lines (unaligned slots cost ~40% in the one-pass kernel).
@@ -80,7 +173,7 @@ ImageStack::ImageStack(StackArrangement arrangement, int width, int length, int 
     const uintptr_t address = reinterpret_cast<uintptr_t>(ring_.data());
     ring_base_ = ring_.data() + ((64 - address % 64) % 64);
     slot_all_inside_.assign(static_cast<size_t>(height_), 1);
-    slot_inside_bits_.assign(((n_ + 7) / 8) * static_cast<size_t>(height_), 0);
+    slot_rows_.assign(2 * static_cast<size_t>(length_) * static_cast<size_t>(height_), 0);
     if (arrangement_ == StackArrangement::kCircularMean) sum16_.assign(n_, 0);
     if (arrangement_ == StackArrangement::kCircularMedian) median_state_.assign(n_, 0);
   } else {
@@ -92,7 +185,8 @@ ImageStack::ImageStack(StackArrangement arrangement, int width, int length, int 
 void ImageStack::Clear() {
   layers_added_ = 0;
   next_slot_ = 0;
-  std::fill(inside_count_.begin(), inside_count_.end(), 0u);
+  std::fill(outside_count_.begin(), outside_count_.end(), 0u);
+  partial_layers_ = 0;
   std::fill(sum16_.begin(), sum16_.end(), uint16_t{0});
   std::fill(sum32_.begin(), sum32_.end(), 0u);
   std::fill(slot_all_inside_.begin(), slot_all_inside_.end(), uint8_t{1});
@@ -114,17 +208,26 @@ cv::Mat ImageStack::PrepareNextLayer() {
     if (arrangement_ == StackArrangement::kCircularMean) {
       for (size_t i = 0; i < n_; ++i) sum16_[i] = static_cast<uint16_t>(sum16_[i] - data[i]);
     }
-    if (slot_all_inside_[slot]) {
-      for (size_t i = 0; i < n_; ++i) --inside_count_[i];
-    } else {
-      const uint8_t* bits = slot_inside_bits_.data() + slot * ((n_ + 7) / 8);
-      for (size_t i = 0; i < n_; ++i) inside_count_[i] -= (bits[i >> 3] >> (i & 7)) & 1u;
+    if (!slot_all_inside_[slot]) {
+      rows_scratch_.assign(slot_rows_.begin() + 2 * length_ * slot,
+                           slot_rows_.begin() + 2 * length_ * (slot + 1));
+      CountOutside(rows_scratch_.data(), -1);
+      --partial_layers_;
     }
   }
   return cv::Mat(length_, width_, CV_8UC1, data);
 }
 
-void ImageStack::CommitLayer(const cv::Mat& layer, const cv::Mat& in_frame) {
+void ImageStack::CountOutside(const int* rows, int sign) {
+  const uint32_t delta = static_cast<uint32_t>(sign);  // wraps for -1
+  for (int v = 0; v < length_; ++v) {
+    uint32_t* count = outside_count_.data() + static_cast<size_t>(v) * width_;
+    for (int u = 0; u < rows[2 * v]; ++u) count[u] += delta;
+    for (int u = rows[2 * v + 1]; u < width_; ++u) count[u] += delta;
+  }
+}
+
+void ImageStack::CommitLayer(const cv::Mat& layer, const std::vector<int>* rows) {
   const uint8_t* px = layer.ptr<uint8_t>(0);
   if (arrangement_ == StackArrangement::kCircularMean) {
     UpdateRunningSum(px, nullptr, n_, sum16_.data());
@@ -132,22 +235,15 @@ void ImageStack::CommitLayer(const cv::Mat& layer, const cv::Mat& in_frame) {
     AEROSTACK_CHECK_MSG(layers_added_ < (1LL << 24), "accumulation image would overflow");
     for (size_t i = 0; i < n_; ++i) sum32_[i] += px[i];
   }
-  const bool all_inside = in_frame.empty();
-  if (all_inside) {
-    for (size_t i = 0; i < n_; ++i) ++inside_count_[i];
-  } else {
-    AEROSTACK_CHECK(in_frame.isContinuous() && in_frame.total() == n_);
-    const uint8_t* m = in_frame.ptr<uint8_t>(0);
-    for (size_t i = 0; i < n_; ++i) inside_count_[i] += m[i] != 0;
+  if (rows != nullptr) {
+    CountOutside(rows->data(), +1);
+    ++partial_layers_;
   }
   if (circular()) {
     const size_t slot = static_cast<size_t>(next_slot_);
-    slot_all_inside_[slot] = all_inside ? 1 : 0;
-    if (!all_inside) {
-      uint8_t* bits = slot_inside_bits_.data() + slot * ((n_ + 7) / 8);
-      std::memset(bits, 0, (n_ + 7) / 8);
-      const uint8_t* m = in_frame.ptr<uint8_t>(0);
-      for (size_t i = 0; i < n_; ++i) bits[i >> 3] |= static_cast<uint8_t>((m[i] != 0) << (i & 7));
+    slot_all_inside_[slot] = rows == nullptr ? 1 : 0;
+    if (rows != nullptr) {
+      std::copy(rows->begin(), rows->end(), slot_rows_.begin() + 2 * length_ * slot);
     }
     next_slot_ = (next_slot_ + 1) % height_;
   }
@@ -157,17 +253,8 @@ void ImageStack::CommitLayer(const cv::Mat& layer, const cv::Mat& in_frame) {
 void ImageStack::AddLayer(const cv::Mat& gray, const Affine2& image_from_stack) {
   AEROSTACK_CHECK(gray.type() == CV_8UC1 && !gray.empty());
   cv::Mat target = PrepareNextLayer();
-  cv::warpAffine(gray, target, cv::Mat(OpenCvMapFromBoxConvention(image_from_stack)),
-                 cv::Size(width_, length_), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_CONSTANT, cv::Scalar(kOutsideFill));
-  const bool all_inside =
-      InFrameMask(image_from_stack, cv::Size(width_, length_), gray.size(), &inside_scratch_);
-  if (!all_inside) {
-    // Bilinear sampling blends border pixels with the fill; set every pixel
-    // whose centre is outside the frame to exactly 127.
-    target.setTo(cv::Scalar(kOutsideFill), inside_scratch_ == 0);
-  }
-  CommitLayer(target, all_inside ? cv::Mat() : inside_scratch_);
+  const bool all_inside = SampleUpright(gray, image_from_stack, &target, &sample_rows_);
+  CommitLayer(target, all_inside ? nullptr : &sample_rows_);
 }
 
 void ImageStack::AddUprightLayer(const cv::Mat& layer, const cv::Mat& in_frame) {
@@ -176,9 +263,25 @@ void ImageStack::AddUprightLayer(const cv::Mat& layer, const cv::Mat& in_frame) 
                   (in_frame.type() == CV_8UC1 && in_frame.size() == layer.size()));
   cv::Mat target = PrepareNextLayer();
   layer.copyTo(target);
-  cv::Mat mask;
-  if (!in_frame.empty()) mask = in_frame.isContinuous() ? in_frame : in_frame.clone();
-  CommitLayer(target, mask);
+  if (in_frame.empty()) {
+    CommitLayer(target, nullptr);
+    return;
+  }
+  std::vector<int> rows(2 * static_cast<size_t>(length_));
+  for (int v = 0; v < length_; ++v) {
+    const uint8_t* m = in_frame.ptr<uint8_t>(v);
+    int lo = 0;
+    while (lo < width_ && m[lo] == 0) ++lo;
+    int hi = lo;
+    while (hi < width_ && m[hi] != 0) ++hi;
+    for (int u = hi; u < width_; ++u) {
+      AEROSTACK_CHECK_MSG(m[u] == 0, "in_frame rows must be one run of inside pixels");
+    }
+    if (lo == hi) lo = hi = width_;
+    rows[2 * v] = lo;
+    rows[2 * v + 1] = hi;
+  }
+  CommitLayer(target, &rows);
 }
 
 cv::Mat& ImageStack::Writable(cv::Mat* m) {
@@ -221,19 +324,26 @@ cv::Mat ImageStack::Stacked() {
 cv::Mat ImageStack::StackedValid() {
   AEROSTACK_CHECK_MSG(layers_added_ > 0, "validity of an empty stack");
   if (valid_at_ == layers_added_) return valid_;
+  valid_at_ = layers_added_;
+  if (partial_layers_ == 0) {
+    // Every stacked layer was inside: one shared all-valid mask.
+    if (all_valid_.empty()) all_valid_ = cv::Mat(length_, width_, CV_8UC1, cv::Scalar(255));
+    valid_ = all_valid_;
+    return valid_;
+  }
+  if (valid_.data == all_valid_.data) valid_.release();
   cv::Mat& out = Writable(&valid_);
   uint8_t* dst = out.ptr<uint8_t>(0);
   const uint32_t h = static_cast<uint32_t>(height());
-  for (size_t i = 0; i < n_; ++i) dst[i] = 2 * inside_count_[i] > h ? 255 : 0;
-  valid_at_ = layers_added_;
+  for (size_t i = 0; i < n_; ++i) dst[i] = 2 * (h - outside_count_[i]) > h ? 255 : 0;
   return valid_;
 }
 
 size_t ImageStack::memory_bytes() const {
-  return ring_.capacity() + slot_all_inside_.capacity() + slot_inside_bits_.capacity() +
-         2 * sum16_.capacity() + 4 * sum32_.capacity() + 4 * inside_count_.capacity() +
-         median_state_.capacity() + layer_.total() + inside_scratch_.total() + stacked_.total() +
-         valid_.total();
+  return ring_.capacity() + slot_all_inside_.capacity() + 2 * slot_rows_.capacity() +
+         2 * sum16_.capacity() + 4 * sum32_.capacity() + 4 * outside_count_.capacity() +
+         median_state_.capacity() + layer_.total() + stacked_.total() + valid_.total() +
+         all_valid_.total();
 }
 
 }  // namespace aerostack

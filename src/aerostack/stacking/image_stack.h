@@ -57,7 +57,8 @@ class ImageStack {
   // newest layer.
   void AddLayer(const cv::Mat& gray, const Affine2& image_from_stack);
   // Adds a ready layer (CV_8UC1, width x length); `in_frame` (CV_8UC1, 255 =
-  // inside) may be empty for all inside.
+  // inside) may be empty for all inside; each of its rows must be one run of
+  // inside pixels (as for any stack area, a rectangle cut by the frame).
   void AddUprightLayer(const cv::Mat& layer, const cv::Mat& in_frame);
 
   // Layers in the stack: min(layers added, height) for circular buffers, all
@@ -85,9 +86,11 @@ class ImageStack {
   // Removes the oldest layer from the sums and counts if the ring is full,
   // and returns the Mat the next layer is written to (its slot, or layer_).
   cv::Mat PrepareNextLayer();
-  // Folds the layer just written into the sums and counts; `in_frame` empty
-  // means all inside.
-  void CommitLayer(const cv::Mat& layer, const cv::Mat& in_frame);
+  // Folds the layer just written into the sums and counts; `rows` holds the
+  // inside run [lo, hi) of each row, null for all inside.
+  void CommitLayer(const cv::Mat& layer, const std::vector<int>* rows);
+  // Adds +1 or -1 to the outside counts of the pixels outside `rows`.
+  void CountOutside(const int* rows, int sign);
   cv::Mat& Writable(cv::Mat* m);
 
   StackArrangement arrangement_;
@@ -96,18 +99,19 @@ class ImageStack {
   long long layers_added_ = 0;
   int next_slot_ = 0;
 
-  std::vector<uint8_t> ring_;              // height_ layers (circular arrangements)
-  uint8_t* ring_base_ = nullptr;           // first slot, 64-byte aligned
-  size_t slot_stride_ = 0;                 // bytes between slots
-  std::vector<uint8_t> slot_all_inside_;   // per slot: 1 if the whole layer was inside
-  std::vector<uint8_t> slot_inside_bits_;  // per slot in-frame mask, 1 bit per pixel
-  std::vector<uint16_t> sum16_;            // circular mean
-  std::vector<uint32_t> sum32_;            // accumulation
-  std::vector<uint32_t> inside_count_;     // layers inside the frame, per pixel
-  cv::Mat layer_;                          // sampled layer (accumulation)
-  cv::Mat inside_scratch_;
+  std::vector<uint8_t> ring_;             // height_ layers (circular arrangements)
+  uint8_t* ring_base_ = nullptr;          // first slot, 64-byte aligned
+  size_t slot_stride_ = 0;                // bytes between slots
+  std::vector<uint8_t> slot_all_inside_;  // per slot: 1 if the whole layer was inside
+  std::vector<uint16_t> slot_rows_;       // per slot: inside run [lo, hi) of each row
+  std::vector<uint16_t> sum16_;           // circular mean
+  std::vector<uint32_t> sum32_;           // accumulation
+  std::vector<uint32_t> outside_count_;   // stacked layers outside the frame, per pixel
+  int partial_layers_ = 0;                // stacked layers not wholly inside
+  cv::Mat layer_;                         // sampled layer (accumulation)
+  std::vector<int> rows_scratch_, sample_rows_;
 
-  cv::Mat stacked_, valid_;
+  cv::Mat stacked_, valid_, all_valid_;
   long long stacked_at_ = -1;  // layers_added_ when stacked_ was computed
   long long valid_at_ = -1;
   MedianKernel kernel_ = MedianKernel::kAuto;
@@ -115,11 +119,24 @@ class ImageStack {
   std::vector<uint8_t> median_state_;
 };
 
-// In-frame mask of an upright stack area: 255 where the pixel centre maps
-// inside [0, frame.width) x [0, frame.height). Returns true (and leaves
-// *mask untouched) when the whole area is inside.
+// Pixels of an upright stack area whose centre maps inside [0, frame.width)
+// x [0, frame.height): per row v the run [rows[2v], rows[2v+1]) (empty runs
+// have lo == hi). Returns true when the whole area is inside.
+bool InFrameRows(const Affine2& image_from_stack, cv::Size stack_size, cv::Size frame,
+                 std::vector<int>* rows);
+
+// The same as a mask: 255 inside. Returns true (and leaves *mask untouched)
+// when the whole area is inside.
 bool InFrameMask(const Affine2& image_from_stack, cv::Size stack_size, cv::Size frame,
                  cv::Mat* mask);
+
+// Samples the upright area of `gray` into *layer (CV_8UC1, its size is the
+// stack size), bilinear, equivalent to cv::warpAffine(INTER_LINEAR,
+// BORDER_CONSTANT 127) but with exact 127 for every pixel whose centre is
+// outside the frame and 1/1024 px weights. *rows as from InFrameRows();
+// returns whether the whole area is inside.
+bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat* layer,
+                   std::vector<int>* rows);
 
 // Sampling map for cv::warpAffine(..., WARP_INVERSE_MAP): OpenCV puts pixel
 // centres at integers, the Box convention at +1/2.

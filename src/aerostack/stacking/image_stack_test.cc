@@ -196,6 +196,49 @@ TEST(ImageStackTest, ValidIsTheMajorityOfInFrameLayers) {
   EXPECT_EQ(v.at<uint8_t>(1, 0), 255);
 }
 
+// Oracle: cv::warpAffine (INTER_LINEAR, BORDER_CONSTANT 127) on a smooth
+// image, for areas inside, across the border and far outside the frame.
+TEST(ImageStackTest, SamplingMatchesOpenCvWarpAffine) {
+  cv::Mat noise(150, 200, CV_32F);
+  cv::theRNG().state = 77;
+  cv::randu(noise, 0, 255);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 3.0);
+  cv::Mat frame;
+  cv::normalize(noise, noise, 10, 245, cv::NORM_MINMAX);
+  noise.convertTo(frame, CV_8U);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> cx(-60, 260), cy(-60, 210), angle(-M_PI, M_PI);
+  int compared = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const cv::Point2d centre =
+        trial < 4 ? cv::Point2d(100.25, 75.5) : cv::Point2d(cx(rng), cy(rng));
+    const double a = trial == 0 ? 0.0 : (trial == 1 ? M_PI / 2 : angle(rng));
+    const Affine2 A = ImageFromUprightPatch(centre, a, 30, 90);
+    cv::Mat mine(90, 30, CV_8UC1), reference;
+    std::vector<int> rows;
+    const bool all_inside = SampleUpright(frame, A, &mine, &rows);
+    cv::warpAffine(frame, reference, cv::Mat(OpenCvMapFromBoxConvention(A)), mine.size(),
+                   cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                   cv::Scalar(kOutsideFill));
+    for (int v = 0; v < 90; ++v) {
+      for (int u = 0; u < 30; ++u) {
+        const cv::Point2d p = Apply(A, {u + 0.5, v + 0.5});
+        const bool in = p.x >= 0 && p.x < frame.cols && p.y >= 0 && p.y < frame.rows;
+        ASSERT_EQ(in, u >= rows[2 * v] && u < rows[2 * v + 1]) << "trial " << trial;
+        if (!in) {
+          ASSERT_EQ(mine.at<uint8_t>(v, u), kOutsideFill);
+          ASSERT_FALSE(all_inside);
+        } else {
+          ASSERT_LE(std::abs(mine.at<uint8_t>(v, u) - reference.at<uint8_t>(v, u)), 2)
+              << "trial " << trial << " u " << u << " v " << v;
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 30000);
+}
+
 TEST(ImageStackTest, InFrameMaskMatchesPixelCentres) {
   cv::Mat mask;
   const Affine2 inside = ImageFromUprightPatch({50, 50}, 0.3, 10, 20);
