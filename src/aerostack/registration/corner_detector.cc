@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -25,8 +28,7 @@ void CornerDetector::Resize(cv::Size size) {
   stripes_ = (cells_y_ + cell_rows_per_stripe_ - 1) / cell_rows_per_stripe_;
   const size_t cells = static_cast<size_t>(cells_x_) * cells_y_;
   cell_response_.assign(cells, 0.f);
-  cell_x_.assign(cells, 0);
-  cell_y_.assign(cells, 0);
+  response_.create(size, CV_32F);
   accepted_in_cell_.assign(cells, -1);
   track_cell_start_.assign(cells + 1, 0);
   stripe_max_.assign(stripes_, 0.f);
@@ -51,16 +53,16 @@ void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
   float* hxx[3] = {s, s + n, s + 2 * n};
   float* hxy[3] = {s + 3 * n, s + 4 * n, s + 5 * n};
   float* hyy[3] = {s + 6 * n, s + 7 * n, s + 8 * n};
-  float* gx = s + 9 * n;
-  float* gy = gx + n + 2;
-  float* resp = gy + n + 2;
+  float* __restrict gx = s + 9 * n;
+  float* __restrict gy = gx + n + 2;
+  float* __restrict column_max = gy + n + 2;  // max over the rows of one cell row
   const float k = static_cast<float>(options_.harris_k);
   const float qmin = static_cast<float>(options_.min_roundness);
   float best = 0.f;
   for (int yy = y0 - 1; yy <= y1; ++yy) {
-    const uint8_t* a = gray.ptr<uint8_t>(yy - 1) + xb - 1;
-    const uint8_t* b = gray.ptr<uint8_t>(yy) + xb - 1;
-    const uint8_t* c = gray.ptr<uint8_t>(yy + 1) + xb - 1;
+    const uint8_t* __restrict a = gray.ptr<uint8_t>(yy - 1) + xb - 1;
+    const uint8_t* __restrict b = gray.ptr<uint8_t>(yy) + xb - 1;
+    const uint8_t* __restrict c = gray.ptr<uint8_t>(yy + 1) + xb - 1;
     for (int j = 0; j < n + 2; ++j) {
       const int dx = (a[j + 1] - a[j - 1]) + 2 * (b[j + 1] - b[j - 1]) + (c[j + 1] - c[j - 1]);
       const int dy = (c[j - 1] + 2 * c[j] + c[j + 1]) - (a[j - 1] + 2 * a[j] + a[j + 1]);
@@ -68,50 +70,91 @@ void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
       gy[j] = static_cast<float>(dy);
     }
     const int slot = (yy - (y0 - 1)) % 3;
-    float* rxx = hxx[slot];
-    float* rxy = hxy[slot];
-    float* ryy = hyy[slot];
-    for (int j = 0; j < n; ++j) {
-      rxx[j] = gx[j] * gx[j] + gx[j + 1] * gx[j + 1] + gx[j + 2] * gx[j + 2];
-      rxy[j] = gx[j] * gy[j] + gx[j + 1] * gy[j + 1] + gx[j + 2] * gy[j + 2];
-      ryy[j] = gy[j] * gy[j] + gy[j + 1] * gy[j + 1] + gy[j + 2] * gy[j + 2];
+    {
+      float* __restrict rxx = hxx[slot];
+      float* __restrict rxy = hxy[slot];
+      float* __restrict ryy = hyy[slot];
+      for (int j = 0; j < n; ++j) {
+        rxx[j] = gx[j] * gx[j] + gx[j + 1] * gx[j + 1] + gx[j + 2] * gx[j + 2];
+        rxy[j] = gx[j] * gy[j] + gx[j + 1] * gy[j + 1] + gx[j + 2] * gy[j + 2];
+        ryy[j] = gy[j] * gy[j] + gy[j + 1] * gy[j + 1] + gy[j + 2] * gy[j + 2];
+      }
     }
     if (yy < y0 + 1) continue;
     const int y = yy - 1;
-    for (int j = 0; j < n; ++j) {
-      const float sxx = hxx[0][j] + hxx[1][j] + hxx[2][j];
-      const float sxy = hxy[0][j] + hxy[1][j] + hxy[2][j];
-      const float syy = hyy[0][j] + hyy[1][j] + hyy[2][j];
-      const float det = sxx * syy - sxy * sxy;
-      const float tr = sxx + syy;
-      const float r = det - k * tr * tr;
-      const bool ok = r > 0.f && 4.f * det >= qmin * tr * tr;
-      resp[j] = ok ? r : 0.f;
+    const bool first_row_of_cell = y == y0 || y % cell_ == 0;
+    const float* __restrict xx0 = hxx[0];
+    const float* __restrict xx1 = hxx[1];
+    const float* __restrict xx2 = hxx[2];
+    const float* __restrict xy0 = hxy[0];
+    const float* __restrict xy1 = hxy[1];
+    const float* __restrict xy2 = hxy[2];
+    const float* __restrict yy0 = hyy[0];
+    const float* __restrict yy1 = hyy[1];
+    const float* __restrict yy2 = hyy[2];
+    float* __restrict out = response_.ptr<float>(y) + xb;
+    if (first_row_of_cell) std::fill(column_max, column_max + n, 0.f);
+    int j = 0;
+#if defined(__SSE2__)
+    // Explicit SSE: GCC does not if-convert the selects of this loop.
+    const __m128 kv = _mm_set1_ps(k), qv = _mm_set1_ps(qmin), four = _mm_set1_ps(4.f);
+    for (; j + 4 <= n; j += 4) {
+      const __m128 sxx = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(xx0 + j), _mm_loadu_ps(xx1 + j)),
+                                    _mm_loadu_ps(xx2 + j));
+      const __m128 sxy = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(xy0 + j), _mm_loadu_ps(xy1 + j)),
+                                    _mm_loadu_ps(xy2 + j));
+      const __m128 syy = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(yy0 + j), _mm_loadu_ps(yy1 + j)),
+                                    _mm_loadu_ps(yy2 + j));
+      const __m128 det = _mm_sub_ps(_mm_mul_ps(sxx, syy), _mm_mul_ps(sxy, sxy));
+      const __m128 tr = _mm_add_ps(sxx, syy);
+      const __m128 tr2 = _mm_mul_ps(tr, tr);
+      const __m128 r = _mm_sub_ps(det, _mm_mul_ps(kv, tr2));
+      const __m128 round = _mm_cmpge_ps(_mm_mul_ps(four, det), _mm_mul_ps(qv, tr2));
+      const __m128 v = _mm_max_ps(_mm_and_ps(round, r), _mm_setzero_ps());
+      _mm_storeu_ps(out + j, v);
+      _mm_storeu_ps(column_max + j, _mm_max_ps(_mm_loadu_ps(column_max + j), v));
     }
-    const int cy = y / cell_;
-    float* row_response = cell_response_.data() + static_cast<size_t>(cy) * cells_x_;
-    int32_t* row_x = cell_x_.data() + static_cast<size_t>(cy) * cells_x_;
-    int32_t* row_y = cell_y_.data() + static_cast<size_t>(cy) * cells_x_;
+#endif
+    for (; j < n; ++j) {
+      const float sxx = xx0[j] + xx1[j] + xx2[j];
+      const float sxy = xy0[j] + xy1[j] + xy2[j];
+      const float syy = yy0[j] + yy1[j] + yy2[j];
+      const float det = sxx * syy - sxy * sxy;
+      const float tr2 = (sxx + syy) * (sxx + syy);
+      const float r = det - k * tr2;
+      const float v = r > 0.f && 4.f * det >= qmin * tr2 ? r : 0.f;
+      out[j] = v;
+      column_max[j] = std::max(column_max[j], v);
+    }
+    const bool last_row_of_cell = y == y1 - 1 || (y + 1) % cell_ == 0;
+    if (!last_row_of_cell) continue;
+    float* row_response = cell_response_.data() + static_cast<size_t>(y / cell_) * cells_x_;
     for (int x = xb; x < xe;) {
       const int cx = x / cell_;
       const int x_end = std::min(xe, (cx + 1) * cell_);
-      float m = row_response[cx];
-      int mx = -1;
-      for (; x < x_end; ++x) {
-        if (resp[x - xb] > m) {
-          m = resp[x - xb];
-          mx = x;
-        }
-      }
-      if (mx >= 0) {
-        row_response[cx] = m;
-        row_x[cx] = mx;
-        row_y[cx] = y;
-        best = std::max(best, m);
-      }
+      float m = 0.f;
+      for (; x < x_end; ++x) m = std::max(m, column_max[x - xb]);
+      row_response[cx] = m;
+      best = std::max(best, m);
     }
   }
   stripe_max_[stripe] = best;
+}
+
+cv::Point CornerDetector::CellArgMax(int cell) const {
+  const int cx = cell % cells_x_, cy = cell / cells_x_;
+  const int border = options_.border_px;
+  const int x0 = std::max(border, cx * cell_),
+            x1 = std::min(size_.width - border, (cx + 1) * cell_);
+  const int y0 = std::max(border, cy * cell_),
+            y1 = std::min(size_.height - border, (cy + 1) * cell_);
+  const float target = cell_response_[cell];
+  for (int y = y0; y < y1; ++y) {
+    const float* row = response_.ptr<float>(y);
+    for (int x = x0; x < x1; ++x)
+      if (row[x] == target) return {x, y};
+  }
+  return {x0, y0};
 }
 
 void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
@@ -185,8 +228,9 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
     std::sort(candidates_.begin() + begin, candidates_.begin() + end, stronger);
     for (size_t i = begin; i < end && static_cast<int>(fresh_.size()) < max_new; ++i) {
       const int c = candidates_[i].cell;
-      const float px = static_cast<float>(cell_x_[c]);
-      const float py = static_cast<float>(cell_y_[c]);
+      const cv::Point pixel = CellArgMax(c);
+      const float px = static_cast<float>(pixel.x);
+      const float py = static_cast<float>(pixel.y);
       const int cx = c % cells_x_;
       const int cy = c / cells_x_;
       bool free = true;

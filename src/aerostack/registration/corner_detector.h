@@ -11,9 +11,11 @@
 // accepted corner and to every live track, and the survivors are refined with
 // cv::cornerSubPix (Förstner's point closest to all edge lines).
 //
-// Speed: response, roundness and cell maxima are computed in one fused pass
-// over horizontal stripes (cv::parallel_for_) whose scratch rows stay in
-// cache; all buffers live across frames, so no per-frame page faults.
+// Speed: response, roundness and cell maxima are computed in one fused,
+// vectorised pass over horizontal stripes (cv::parallel_for_) whose scratch
+// rows stay in cache; the position of a cell's maximum is looked up only for
+// the cells the greedy selection visits. All buffers live across frames, so
+// there are no per-frame page faults.
 #pragma once
 
 #include <cstdint>
@@ -52,6 +54,8 @@ class CornerDetector {
   void Resize(cv::Size size);
   void ComputeCellMaxima(const cv::Mat& gray);
   void ProcessStripe(const cv::Mat& gray, int stripe);
+  // Strongest pixel of a cell (first in raster order among equals).
+  cv::Point CellArgMax(int cell) const;
 
   RegistrationOptions options_;
   cv::Size size_;
@@ -59,9 +63,9 @@ class CornerDetector {
   int cells_x_ = 0, cells_y_ = 0;
   int cell_rows_per_stripe_ = 8;
   int stripes_ = 0;
-  // Per cell: best response (0 = none) and its pixel.
+  // Response (0 = no corner) and per cell its maximum.
+  cv::Mat response_;
   std::vector<float> cell_response_;
-  std::vector<int32_t> cell_x_, cell_y_;
   std::vector<float> stripe_max_;
   // Per stripe scratch: 3 ring rows of horizontally summed tensor entries,
   // one gradient row pair and one response row.

@@ -81,19 +81,27 @@ class SyntheticScene {
     for (size_t i = 0; i < vehicles_.size(); ++i) {
       const auto& v = vehicles_[i];
       const cv::Point2d c = v.start_ground + v.velocity * t;
-      const cv::Matx23d paste(1, 0, c.x - 0.5 * v.size.width + 0.5, 0, 1,
-                              c.y - 0.5 * v.size.height + 0.5);
+      // Paste into a region around the car only (alpha blend with the
+      // antialiased coverage mask).
+      const int x0 = static_cast<int>(std::floor(c.x - 0.5 * v.size.width)) - 2;
+      const int y0 = static_cast<int>(std::floor(c.y - 0.5 * v.size.height)) - 2;
+      const cv::Rect roi = cv::Rect(x0, y0, v.size.width + 5, v.size.height + 5) &
+                           cv::Rect(0, 0, ground.cols, ground.rows);
+      if (roi.empty()) continue;
+      const cv::Matx23d paste(1, 0, c.x - 0.5 * v.size.width + 0.5 - roi.x, 0, 1,
+                              c.y - 0.5 * v.size.height + 0.5 - roi.y);
       cv::Mat layer, mask;
-      cv::warpAffine(textures_[i], layer, paste, ground.size(), cv::INTER_LINEAR);
-      cv::warpAffine(cv::Mat(v.size, CV_8UC1, cv::Scalar(255)), mask, paste, ground.size(),
+      cv::warpAffine(textures_[i], layer, paste, roi.size(), cv::INTER_LINEAR);
+      cv::warpAffine(cv::Mat(v.size, CV_8UC1, cv::Scalar(255)), mask, paste, roi.size(),
                      cv::INTER_LINEAR);
-      // Alpha blend with the antialiased mask.
-      cv::Mat g32, l32, m32;
-      ground.convertTo(g32, CV_32F);
-      layer.convertTo(l32, CV_32F);
-      mask.convertTo(m32, CV_32F, 1.0 / 255);
-      cv::Mat out = g32.mul(1.0 - m32) + l32.mul(m32);
-      out.convertTo(ground, CV_8U);
+      cv::Mat patch = ground(roi);
+      for (int r = 0; r < roi.height; ++r) {
+        for (int col = 0; col < roi.width; ++col) {
+          const float a = mask.at<uchar>(r, col) / 255.f;
+          patch.at<uchar>(r, col) = cv::saturate_cast<uchar>((1.f - a) * patch.at<uchar>(r, col) +
+                                                             a * layer.at<uchar>(r, col));
+        }
+      }
     }
     f.H_frame_from_ground = FrameFromGround(t);
     cv::warpPerspective(ground, f.image, cv::Mat(f.H_frame_from_ground), size_, cv::INTER_LINEAR,
