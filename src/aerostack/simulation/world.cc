@@ -729,10 +729,10 @@ void World::Step(double dt, double t) {
       continue;
     }
     const Lane& lane = lanes_[v.lane];
-    // Next junction not yet entered.
+    // Next junction whose box the vehicle has not fully entered.
     int c = 0;
     while (c < static_cast<int>(lane.crossings.size()) &&
-           lane.crossings[c] - kRoadHalfWidthM < v.s + 0.5 * v.look.length)
+           lane.crossings[c] - kRoadHalfWidthM < v.s - 0.5 * v.look.length)
       ++c;
     double v0 = v.desired_speed;
     double accel = INFINITY;
