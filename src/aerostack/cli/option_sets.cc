@@ -11,7 +11,20 @@ std::unique_ptr<OptionSet> Bind(O* options) {
 }
 }  // namespace
 
-AllOptions::AllOptions() { sets_.push_back(Bind(&input)); }
+AllOptions::AllOptions() {
+  sets_.push_back(Bind(&input));
+#ifdef AEROSTACK_WITH_PIPELINE_CLI
+  sets_.push_back(Bind(&pipeline.pipeline));
+  sets_.push_back(Bind(&pipeline.registration));
+  sets_.push_back(Bind(&pipeline.motion));
+  sets_.push_back(Bind(&pipeline.segmentation));
+  sets_.push_back(Bind(&pipeline.detector));
+  sets_.push_back(Bind(&pipeline.postprocess));
+  sets_.push_back(Bind(&pipeline.stacking));
+  sets_.push_back(Bind(&pipeline.baseline_diff));
+#endif
+  sets_.push_back(Bind(&evaluation));
+}
 
 std::vector<OptionSet*> AllOptions::Sets() {
   std::vector<OptionSet*> out;
@@ -19,6 +32,12 @@ std::vector<OptionSet*> AllOptions::Sets() {
   return out;
 }
 
-void AllOptions::Check() const { input.Check(); }
+void AllOptions::Check() const {
+  input.Check();
+#ifdef AEROSTACK_WITH_PIPELINE_CLI
+  pipeline.Check();
+#endif
+  evaluation.Check();
+}
 
 }  // namespace aerostack::cli

@@ -1,11 +1,16 @@
-// Every option struct of the pipeline, gathered for config files, --set and
-// `aerostack config --defaults`.
+// Every option struct reachable from config files, --set and
+// `aerostack config --defaults`: the input, the pipeline's stages and the
+// evaluation.
 #pragma once
 
 #include <memory>
 #include <vector>
 
+#include "aerostack/evaluation/metrics.h"
 #include "aerostack/io/frame_source.h"
+#ifdef AEROSTACK_WITH_PIPELINE_CLI
+#include "aerostack/pipeline/pipeline.h"
+#endif
 #include "aerostack/util/options.h"
 
 namespace aerostack::cli {
@@ -13,7 +18,14 @@ namespace aerostack::cli {
 class AllOptions {
  public:
   AllOptions();
+  AllOptions(const AllOptions&) = delete;
+  AllOptions& operator=(const AllOptions&) = delete;
+
   FrameSourceOptions input;
+#ifdef AEROSTACK_WITH_PIPELINE_CLI
+  PipelineConfig pipeline;
+#endif
+  EvaluationOptions evaluation;
 
   // Option sets bound to the fields above (valid while *this lives).
   std::vector<OptionSet*> Sets();

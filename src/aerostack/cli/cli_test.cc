@@ -1,0 +1,221 @@
+// End-to-end tests of the `aerostack` binary: bad input gives one clear
+// error line and a non-zero exit, never a crash; good input works. The
+// binary's path comes from the AEROSTACK_BINARY environment variable.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "aerostack/util/test_support.h"
+
+namespace aerostack {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+struct Run {
+  int exit_code = -1;
+  std::string out;  // stdout + stderr
+};
+
+Run Aerostack(const std::string& args) {
+  const char* bin = std::getenv("AEROSTACK_BINARY");
+  EXPECT_NE(bin, nullptr) << "AEROSTACK_BINARY not set (run through ctest)";
+  const std::string cmd = std::string(bin) + " " + args + " 2>&1";
+  Run run;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (pipe != nullptr && std::fgets(buf.data(), buf.size(), pipe) != nullptr) run.out += buf.data();
+  const int status = pipe != nullptr ? ::pclose(pipe) : -1;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return run;
+}
+
+// One error line, exit code 1 (bad input), no internal error / crash.
+void ExpectCleanError(const Run& run, const std::string& fragment) {
+  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_THAT(run.out, HasSubstr("error: "));
+  EXPECT_THAT(run.out, HasSubstr(fragment));
+  EXPECT_THAT(run.out, Not(HasSubstr("internal")));
+  int error_lines = 0;
+  std::istringstream lines(run.out);
+  for (std::string line; std::getline(lines, line);) error_lines += line.rfind("error: ", 0) == 0;
+  EXPECT_EQ(error_lines, 1) << run.out;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir(); }
+  std::string dir_;
+};
+
+TEST_F(CliTest, HelpAndDefaults) {
+  const Run help = Aerostack("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.out, HasSubstr("detect"));
+  const Run config = Aerostack("config --defaults");
+  EXPECT_EQ(config.exit_code, 0);
+  EXPECT_THAT(config.out, HasSubstr("[stacking]"));
+  EXPECT_THAT(config.out, HasSubstr("h_min = 25"));
+}
+
+TEST_F(CliTest, MissingAndWrongPaths) {
+  ExpectCleanError(Aerostack("detect " + dir_ + "/missing.mp4 --out " + dir_ + "/d.csv"),
+                   "no such file");
+  ExpectCleanError(Aerostack("detect " + dir_ + " --out " + dir_ + "/d.csv"), "no image");
+  ExpectCleanError(Aerostack("detect " + dir_ + "/missing.mp4 --config " + dir_), "config");
+}
+
+TEST_F(CliTest, UnwritableOutputFailsBeforeProcessing) {
+  cv::imwrite(dir_ + "/f0.png", cv::Mat(64, 64, CV_8UC1, cv::Scalar(100)));
+  ExpectCleanError(Aerostack("detect " + dir_ + " --out /nonexistent_dir_q/d.csv"),
+                   "does not exist");
+  { std::ofstream(dir_ + "/afile") << "x"; }
+  ExpectCleanError(Aerostack("detect " + dir_ + " --out " + dir_ + "/afile/d.csv"), "d.csv");
+}
+
+TEST_F(CliTest, CorruptVideos) {
+  { std::ofstream(dir_ + "/empty.mp4"); }
+  ExpectCleanError(Aerostack("detect " + dir_ + "/empty.mp4 --out " + dir_ + "/d.csv"), "empty");
+  {
+    std::ofstream out(dir_ + "/random.mp4", std::ios::binary);
+    std::mt19937 rng(3);
+    for (int i = 0; i < 200000; ++i) out.put(static_cast<char>(rng()));
+  }
+  ExpectCleanError(Aerostack("detect " + dir_ + "/random.mp4 --out " + dir_ + "/d.csv"),
+                   "random.mp4");
+}
+
+TEST_F(CliTest, MixedFolderSizesReportTheFileAndKeepFinishedFrames) {
+  for (int i = 0; i < 4; ++i) {
+    cv::imwrite(dir_ + "/f" + std::to_string(i) + ".png", cv::Mat(64, 80, CV_8UC1, cv::Scalar(90)));
+  }
+  cv::imwrite(dir_ + "/f4.png", cv::Mat(32, 32, CV_8UC1, cv::Scalar(90)));
+  const Run run = Aerostack("detect " + dir_ + " --out " + dir_ + "/out/d.csv");
+  EXPECT_EQ(run.exit_code, 1) << run.out;  // out/ does not exist
+  fs::create_directories(dir_ + "/out");
+  const Run run2 = Aerostack("detect " + dir_ + " --no-progress --out " + dir_ + "/out/d.csv");
+  ExpectCleanError(run2, "f4.png");
+  EXPECT_TRUE(fs::exists(dir_ + "/out/d.csv")) << "finished frames must be kept";
+}
+
+TEST_F(CliTest, BadConfigAndFlagsNameTheKey) {
+  cv::imwrite(dir_ + "/f0.png", cv::Mat(64, 64, CV_8UC1, cv::Scalar(100)));
+  { std::ofstream(dir_ + "/c.toml") << "[stacking]\nh_minn = 3\n"; }
+  ExpectCleanError(Aerostack("detect " + dir_ + " --config " + dir_ + "/c.toml"), "stacking.h_minn");
+  { std::ofstream(dir_ + "/c2.toml") << "[segmentation]\nquantile = 1.5\n"; }
+  ExpectCleanError(Aerostack("detect " + dir_ + " --config " + dir_ + "/c2.toml"),
+                   "segmentation.quantile");
+  { std::ofstream(dir_ + "/c3.toml") << "[stacking]\nh_min = \"many\"\n"; }
+  ExpectCleanError(Aerostack("detect " + dir_ + " --config " + dir_ + "/c3.toml"), "stacking.h_min");
+  ExpectCleanError(Aerostack("detect " + dir_ + " --gsd -0.3"), "gsd");
+  ExpectCleanError(Aerostack("detect " + dir_ + " --hmin 80 --height 50"), "h_min");
+  ExpectCleanError(Aerostack("detect " + dir_ + " --method magic"), "pipeline.method");
+  ExpectCleanError(Aerostack("detect " + dir_ + " --set stacking.nope=1"), "stacking.nope");
+}
+
+TEST_F(CliTest, MalformedGroundTruthNamesFileAndLine) {
+  cv::imwrite(dir_ + "/f0.png", cv::Mat(64, 64, CV_8UC1, cv::Scalar(100)));
+  { std::ofstream(dir_ + "/gt.txt") << "0,1,2,3,4,5,1,1,1\n0,1,two,3,4,5,1,1,1\n"; }
+  ExpectCleanError(Aerostack("detect " + dir_ + " --gt " + dir_ + "/gt.txt"), "gt.txt:2");
+  ExpectCleanError(Aerostack("eval --gt " + dir_ + "/gt.txt --det " + dir_ + "/gt.txt"),
+                   "gt.txt:2");
+}
+
+TEST_F(CliTest, TinyHugeOneFrameAndColourInputsRun) {
+  // 32x32 frames (smaller than the stack area), 16-bit colour, one frame.
+  fs::create_directories(dir_ + "/tiny");
+  for (int i = 0; i < 3; ++i) {
+    cv::imwrite(dir_ + "/tiny/" + std::to_string(i) + ".png", cv::Mat(32, 32, CV_16UC3, cv::Scalar::all(3000 * i)));
+  }
+  Run run = Aerostack("detect " + dir_ + "/tiny --no-progress --out " + dir_ + "/tiny.csv");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_TRUE(fs::exists(dir_ + "/tiny.csv"));
+  fs::create_directories(dir_ + "/one");
+  cv::Mat noise(120, 160, CV_8UC1);
+  cv::randu(noise, 0, 255);
+  cv::imwrite(dir_ + "/one/0.png", noise);
+  run = Aerostack("detect " + dir_ + "/one --no-progress --out " + dir_ + "/one.csv");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_THAT(run.out, HasSubstr("frames 1"));
+  // 8K frames: two frames of 7680x4320.
+  fs::create_directories(dir_ + "/huge");
+  cv::Mat big(4320, 7680, CV_8UC1);
+  cv::randu(big, 0, 255);
+  cv::imwrite(dir_ + "/huge/0.png", big);
+  cv::imwrite(dir_ + "/huge/1.png", big);
+  run = Aerostack("detect " + dir_ + "/huge --no-progress --out " + dir_ + "/huge.csv");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+}
+
+TEST_F(CliTest, SimulateDetectEvalRoundTrip) {
+  Run sim = Aerostack("simulate --preset calm --frames 40 --seed 2 --size 640x360 --out " + dir_ + "/sim");
+  ASSERT_EQ(sim.exit_code, 0) << sim.out;
+  Run det = Aerostack("detect " + dir_ + "/sim --no-progress --out " + dir_ + "/d.csv --json " + dir_ +
+                      "/d.jsonl");
+  ASSERT_EQ(det.exit_code, 0) << det.out;
+  EXPECT_THAT(det.out, HasSubstr("f-score"));  // ground truth found beside the frames
+  Run self = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/sim/gt_moving.txt");
+  EXPECT_EQ(self.exit_code, 0) << self.out;
+  Run eval = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/d.csv --json " +
+                       dir_ + "/m.json");
+  EXPECT_EQ(eval.exit_code, 0) << eval.out;
+  std::ifstream json(dir_ + "/m.json");
+  std::stringstream ss;
+  ss << json.rdbuf();
+  for (const char* key : {"\"tp\"", "\"fp\"", "\"fn\"", "\"precision\"", "\"recall\"", "\"f_score\"",
+                          "\"n_moda\"", "\"n_modp\""}) {
+    EXPECT_THAT(ss.str(), HasSubstr(key));
+  }
+}
+
+TEST_F(CliTest, SigintKeepsEveryFinishedFrame) {
+  Run sim = Aerostack("simulate --preset urban --frames 120 --seed 3 --size 640x360 --out " + dir_ + "/sim");
+  ASSERT_EQ(sim.exit_code, 0) << sim.out;
+  const char* bin = std::getenv("AEROSTACK_BINARY");
+  ASSERT_NE(bin, nullptr);
+  const std::string csv = dir_ + "/d.csv";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execl(bin, bin, "detect", (dir_ + "/sim").c_str(), "--no-progress", "--out", csv.c_str(),
+            "--json", (dir_ + "/d.jsonl").c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait until some frames are written, then interrupt.
+  for (int i = 0; i < 300 && !fs::exists(dir_ + "/d.jsonl.partial"); ++i) ::usleep(20000);
+  ::usleep(700000);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  const int code = WEXITSTATUS(status);
+  EXPECT_TRUE(code == 130 || code == 0) << code;
+  ASSERT_TRUE(fs::exists(dir_ + "/d.jsonl")) << "outputs must be committed on SIGINT";
+  std::ifstream in(dir_ + "/d.jsonl");
+  int lines = 0, expected_frame = 0;
+  for (std::string line; std::getline(in, line); ++lines) {
+    EXPECT_THAT(line, HasSubstr("\"frame\":" + std::to_string(expected_frame++)));
+  }
+  EXPECT_GT(lines, 0);
+  if (code == 130) EXPECT_LT(lines, 120);
+}
+
+}  // namespace
+}  // namespace aerostack

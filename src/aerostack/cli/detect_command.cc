@@ -1,0 +1,119 @@
+// `aerostack detect INPUT --out dets.csv [...]`: the main job. Reads a video
+// file, an image folder or a pattern, runs the pipeline and writes every
+// finished frame at once; prints a summary (frames, fps, per-stage times and,
+// with ground truth, the paper's Table 2 metrics).
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "aerostack/cli/command_registry.h"
+#include "aerostack/cli/pipeline_flags.h"
+#include "aerostack/cli/run_report.h"
+#include "aerostack/pipeline/runner.h"
+#include "aerostack/util/logging.h"
+#include "aerostack/util/stop_signal.h"
+
+namespace aerostack::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DetectFlags {
+  std::string input;
+  std::string out, json, video, gt, write_homographies, dump_motion, dump_stacks;
+  std::vector<int> dump_frames;
+  bool one_based = false, gt_one_based = false, no_progress = false;
+  std::optional<int> first_frame, max_frames;
+  PipelineFlags pipeline;
+};
+
+CommandRun SetUp(CLI::App* sub) {
+  auto f = std::make_shared<DetectFlags>();
+  sub->add_option("input", f->input, "video file, image folder, or pattern like frames/%05d.png")
+      ->required();
+  sub->add_option("--out", f->out, "detections as MOTChallenge CSV (frame,id,x,y,w,h,conf,-1,-1,-1)");
+  sub->add_option("--json", f->json, "detections as JSON Lines, one object per frame");
+  sub->add_option("--video", f->video, "annotated video (.mp4 or .avi)");
+  sub->add_option("--gt", f->gt,
+                  "ground truth (MOT gt or frame,x,y,w,h) to score against; found automatically "
+                  "beside frames written by `aerostack simulate`");
+  sub->add_flag("--one-based", f->one_based, "write 1-based frame numbers in the CSV");
+  sub->add_flag("--gt-one-based", f->gt_one_based, "the ground truth uses 1-based frames");
+  sub->add_option("--first-frame", f->first_frame, "first frame to process (0-based)");
+  sub->add_option("--max-frames", f->max_frames, "number of frames to process");
+  sub->add_option("--write-homographies", f->write_homographies,
+                  "estimated H_curr_from_prev per frame ('frame h11 .. h33')");
+  sub->add_option("--dump-motion", f->dump_motion,
+                  "folder for Fig. 3 views (features, motion vectors, clusters)");
+  sub->add_option("--dump-stacks", f->dump_stacks, "folder for Fig. 1/5 views of the stacks");
+  sub->add_option("--dump-frames", f->dump_frames, "frames to dump (default every 50th)");
+  sub->add_flag("--no-progress", f->no_progress, "no progress line");
+  AddPipelineFlags(sub, &f->pipeline);
+  return [f] {
+    AllOptions options;
+    ApplyPipelineFlags(f->pipeline, &options);
+    if (f->first_frame) options.input.first_frame = *f->first_frame;
+    if (f->max_frames) options.input.max_frames = *f->max_frames;
+    options.input.Check();
+    if (f->out.empty() && f->json.empty() && f->video.empty()) {
+      LogWarning("no --out, --json or --video given: detections are only counted");
+    }
+    auto source = FrameSource::Open(f->input, options.input);
+    LogInfo("input: {}", source->Describe());
+    if (options.input.fps <= 0 && !f->pipeline.fps && source->fps() > 0) {
+      options.pipeline.pipeline.fps = source->fps();
+    }
+
+    std::optional<GroundTruth> gt;
+    std::string gt_path = f->gt;
+    if (gt_path.empty() && source->sidecar_dir()) {
+      const fs::path candidate = fs::path(*source->sidecar_dir()) / "gt_moving.txt";
+      if (fs::exists(candidate)) gt_path = candidate.string();
+    }
+    if (!gt_path.empty()) {
+      GroundTruthReadOptions gt_options;
+      gt_options.one_based = f->gt_one_based;
+      gt = ReadGroundTruth(gt_path, gt_options);
+      if (options.input.first_frame > 0) {
+        for (auto& o : gt->objects) o.frame -= options.input.first_frame;
+        std::erase_if(gt->objects, [](const GtObject& o) { return o.frame < 0; });
+      }
+    }
+    if (source->sidecar_dir()) ApplySimulatedScene(*source->sidecar_dir(), f->pipeline, &options);
+
+    RunOutputs outputs;
+    outputs.csv_path = f->out;
+    outputs.csv_one_based = f->one_based;
+    outputs.jsonl_path = f->json;
+    outputs.video_path = f->video;
+    outputs.homographies_path = f->write_homographies;
+    outputs.dump_motion_dir = f->dump_motion;
+    outputs.dump_stacks_dir = f->dump_stacks;
+    outputs.dump_frames = {f->dump_frames.begin(), f->dump_frames.end()};
+    outputs.ground_truth = gt ? &*gt : nullptr;
+    outputs.progress = !f->no_progress;
+    outputs.keep_detections = gt.has_value();
+
+    InstallStopSignalHandlers();
+    const PipelineRunSummary summary = RunPipeline(options.pipeline, source.get(), outputs);
+    if (!summary.truncation_message.empty()) LogWarning("{}", summary.truncation_message);
+    if (summary.interrupted) LogWarning("interrupted after {} frames; outputs hold every finished frame", summary.frames);
+    std::fputs(FormatRunSummary(options.pipeline, summary).c_str(), stdout);
+    if (gt) {
+      std::fputs(FormatMetricsTable(options.evaluation, *gt, {{"aerostack", &summary}}).c_str(), stdout);
+      std::printf("ground truth: %s\n", gt_path.c_str());
+    }
+    for (const auto& p : {f->out, f->json, f->video, f->write_homographies}) {
+      if (!p.empty()) std::printf("wrote %s\n", p.c_str());
+    }
+    return summary.interrupted ? 130 : 0;
+  };
+}
+
+const CommandRegistrar kRegistrar{"detect", "Detect moving vehicles in a video or image folder",
+                                  SetUp};
+
+}  // namespace
+}  // namespace aerostack::cli

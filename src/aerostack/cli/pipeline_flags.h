@@ -1,0 +1,29 @@
+// Flags shared by the subcommands that run the pipeline (detect, demo,
+// experiment, bench). Precedence: defaults < --config FILE < --set k=v <
+// named flags (--method, --stacking, ...).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "aerostack/cli/option_sets.h"
+
+namespace aerostack::cli {
+
+struct PipelineFlags {
+  std::string config_path;
+  std::vector<std::string> assignments;
+  std::string method, stacking, init, stack_size;
+  std::optional<int> h_min, height, threads;
+  std::optional<double> gsd, fps;
+};
+
+void AddPipelineFlags(CLI::App* app, PipelineFlags* flags);
+// Applies the flags onto `options` and validates the result. Throws
+// aerostack::Error naming the offending flag or key.
+void ApplyPipelineFlags(const PipelineFlags& flags, AllOptions* options);
+
+}  // namespace aerostack::cli

@@ -1,0 +1,215 @@
+#include "aerostack/pipeline/pipeline.h"
+
+#include <algorithm>
+
+#include <opencv2/core/utility.hpp>
+
+#include "aerostack/detection/roi_patch.h"
+#include "aerostack/util/options.h"
+
+namespace aerostack {
+
+std::string_view ToString(DetectionMethod m) {
+  switch (m) {
+    case DetectionMethod::kSegmentation: return "segmentation";
+    case DetectionMethod::kDetector: return "detector";
+    case DetectionMethod::kBaselineDiff: return "baseline-diff";
+  }
+  return "?";
+}
+
+bool FromString(std::string_view s, DetectionMethod* m) {
+  for (auto v : {DetectionMethod::kSegmentation, DetectionMethod::kDetector,
+                 DetectionMethod::kBaselineDiff}) {
+    if (s == ToString(v)) {
+      *m = v;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string_view ToString(StackingMode m) {
+  switch (m) {
+    case StackingMode::kOff: return "off";
+    case StackingMode::kAccumulation: return "accumulation";
+    case StackingMode::kMean: return "mean";
+    case StackingMode::kMedian: return "median";
+  }
+  return "?";
+}
+
+bool FromString(std::string_view s, StackingMode* m) {
+  for (auto v : {StackingMode::kOff, StackingMode::kAccumulation, StackingMode::kMean,
+                 StackingMode::kMedian}) {
+    if (s == ToString(v)) {
+      *m = v;
+      return true;
+    }
+  }
+  return false;
+}
+
+void PipelineOptions::DescribeFields(OptionSet* set) {
+  set->AddEnum("method", &method, "detection method inside motion ROIs",
+               {DetectionMethod::kSegmentation, DetectionMethod::kDetector,
+                DetectionMethod::kBaselineDiff});
+  set->AddEnum("stacking", &stacking, "image stacking: off or the stack arrangement",
+               {StackingMode::kOff, StackingMode::kAccumulation, StackingMode::kMean,
+                StackingMode::kMedian});
+  set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance of the input (m/px)",
+           Range{0.01, 10.0});
+  set->Add("fps", &fps, "frame rate of the input (Hz)", Range{1.0, 1000.0});
+  set->Add("threads", &threads, "worker threads; 0 = all cores", Range{0, 256});
+}
+
+void PipelineOptions::Check() const { CheckFields(*this); }
+
+namespace {
+
+// Stage options derived from the pipeline-wide GSD, frame rate and stacking
+// mode, so the user sets each of them once.
+PipelineConfig Resolve(PipelineConfig c) {
+  c.pipeline.Check();
+  const double gsd = c.pipeline.gsd_m_per_px;
+  c.segmentation.gsd_m_per_px = gsd;
+  c.detector.gsd_m_per_px = gsd;
+  c.stacking.gsd_m_per_px = gsd;
+  switch (c.pipeline.stacking) {
+    case StackingMode::kAccumulation: c.stacking.arrangement = StackArrangement::kAccumulation; break;
+    case StackingMode::kMean: c.stacking.arrangement = StackArrangement::kCircularMean; break;
+    case StackingMode::kMedian: c.stacking.arrangement = StackArrangement::kCircularMedian; break;
+    case StackingMode::kOff: break;
+  }
+  return c;
+}
+
+}  // namespace
+
+void PipelineConfig::Check() const {
+  const PipelineConfig c = Resolve(*this);
+  c.registration.Check();
+  c.motion.Check();
+  c.segmentation.Check();
+  c.detector.Check();
+  c.postprocess.Check();
+  c.stacking.Check();
+  c.baseline_diff.Check();
+}
+
+Pipeline::Pipeline(const PipelineConfig& config) : config_(Resolve(config)) {
+  config_.Check();
+  const PipelineOptions& p = config_.pipeline;
+  // OpenCV's pool is process-wide; the last pipeline constructed sets it.
+  cv::setNumThreads(p.threads > 0 ? p.threads : cv::getNumberOfCPUs());
+  motion_ = std::make_unique<MotionDetector>(config_.registration, config_.motion,
+                                             p.gsd_m_per_px, p.fps);
+  switch (p.method) {
+    case DetectionMethod::kSegmentation:
+      detector_ = std::make_unique<Segmenter>(config_.segmentation);
+      break;
+    case DetectionMethod::kDetector:
+      detector_ = std::make_unique<VehicleDetector>(config_.detector);
+      break;
+    case DetectionMethod::kBaselineDiff:
+      baseline_ = std::make_unique<BaselineDiffDetector>(config_.baseline_diff, p.gsd_m_per_px);
+      break;
+  }
+  if (p.stacking != StackingMode::kOff && detector_) {
+    stacks_ = std::make_unique<StackManager>(config_.stacking);
+  }
+}
+
+Pipeline::~Pipeline() = default;
+
+void Pipeline::Reset() {
+  motion_->Reset();
+  if (stacks_) stacks_->Reset();
+  if (baseline_) baseline_->Reset();
+  frame_index_ = 0;
+}
+
+void Pipeline::DetectInPatches(const std::vector<const SearchPatch*>& patches,
+                               std::vector<Detection>* out) {
+  boxes_.resize(patches.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(patches.size())), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) {
+      boxes_[i].clear();
+      detector_->Detect(*patches[i], &boxes_[i]);
+    }
+  });
+  for (size_t i = 0; i < patches.size(); ++i) {
+    ToImageDetections(*patches[i], boxes_[i], detector_->method_name(), out);
+  }
+}
+
+void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
+  AEROSTACK_CHECK(gray.type() == CV_8UC1);
+  result->frame = frame_index_++;
+  result->detections.clear();
+  result->patches.clear();
+  result->stacked_patches = 0;
+
+  Stopwatch watch;
+  motion_->Process(gray, &result->motion);
+  const MotionFrame& motion = result->motion;
+  times_.Add("motion", watch.ElapsedMs());
+
+  if (baseline_) {
+    watch.Restart();
+    baseline_->Process(gray, motion.H_curr_from_prev, motion.registered, &result->detections);
+    times_.Add("baseline-diff", watch.ElapsedMs());
+    return;
+  }
+
+  if (stacks_) {
+    watch.Restart();
+    if (!motion.registered) stacks_->Reset();
+    stacks_->Update(gray, motion);
+    times_.Add("stack update", watch.ElapsedMs());
+  }
+
+  watch.Restart();
+  const int n_clusters = static_cast<int>(motion.clusters.size());
+  if (static_cast<int>(roi_patches_.size()) < n_clusters) roi_patches_.resize(n_clusters);
+  stack_patches_.clear();
+  patches_.clear();
+  for (int c = 0; c < n_clusters; ++c) {
+    cluster_stacks_.clear();
+    if (stacks_) stacks_->SuitablePatches(motion, c, &cluster_stacks_);
+    for (auto& sp : cluster_stacks_) stack_patches_.push_back(std::move(sp));
+    if (cluster_stacks_.empty()) {
+      ExtractRoiPatch(gray, motion.clusters[c], c, &roi_patches_[c]);
+      patches_.push_back(&roi_patches_[c]);
+    }
+  }
+  result->stacked_patches = static_cast<int>(stack_patches_.size());
+  for (const auto& sp : stack_patches_) patches_.push_back(&sp);
+  times_.Add("patches", watch.ElapsedMs());
+
+  watch.Restart();
+  DetectInPatches(patches_, &result->detections);
+  times_.Add("detection", watch.ElapsedMs());
+
+  watch.Restart();
+  positions_.clear();
+  for (const auto& v : motion.vectors) positions_.push_back(v.position);
+  Postprocess(config_.postprocess, detector_->method_name(), positions_, &result->detections);
+  const Box frame_box{0, 0, double(gray.cols), double(gray.rows)};
+  for (auto& d : result->detections) d.box = Intersect(d.box, frame_box);
+  std::erase_if(result->detections, [](const Detection& d) { return d.box.area() <= 0; });
+  times_.Add("postprocess", watch.ElapsedMs());
+
+  if (stacks_) {
+    watch.Restart();
+    stacks_->InitializeFromDetections(result->detections, motion);
+    times_.Add("stack init", watch.ElapsedMs());
+  }
+
+  for (const SearchPatch* p : patches_) {
+    result->patches.push_back(
+        {p->image_from_patch, p->image.size(), p->source, p->stack_id, p->cluster});
+  }
+}
+
+}  // namespace aerostack

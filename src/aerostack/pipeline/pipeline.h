@@ -1,0 +1,125 @@
+// The moving object detection pipeline of the paper (Fig. 2), frame by frame:
+//
+//   frame -> independent motion detection (registration + motion vectors +
+//            single-linkage clusters + motion ROIs)            [Sec. 3.2]
+//         -> image stacking: master vectors, k-NN association, pose update,
+//            stack update                                      [Sec. 4.2-4.4]
+//         -> per motion cluster: suitable stacks replace the motion ROI,
+//            otherwise the ROI rotated upright                  [Sec. 4.5]
+//         -> detection or segmentation in every patch (in parallel)
+//         -> duplicate fusion / NMS and outlier removal         [Sec. 3.3]
+//         -> detections; they initialise new stacks for the next frame.
+//
+// `method = baseline-diff` replaces everything after registration by the
+// OpenCV-style frame-differencing baseline (pipeline/baseline_diff.h).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "aerostack/detection/object_detector.h"
+#include "aerostack/detection/postprocess.h"
+#include "aerostack/detection/segmentation.h"
+#include "aerostack/detection/vehicle_detector.h"
+#include "aerostack/io/detections.h"
+#include "aerostack/motion/motion_detector.h"
+#include "aerostack/pipeline/baseline_diff.h"
+#include "aerostack/stacking/stack_manager.h"
+#include "aerostack/util/timer.h"
+
+namespace aerostack {
+
+class OptionSet;
+
+enum class DetectionMethod { kSegmentation, kDetector, kBaselineDiff };
+std::string_view ToString(DetectionMethod m);
+bool FromString(std::string_view s, DetectionMethod* m);
+
+// "off" or one of the stack arrangements of Sec. 4.4.
+enum class StackingMode { kOff, kAccumulation, kMean, kMedian };
+std::string_view ToString(StackingMode m);
+bool FromString(std::string_view s, StackingMode* m);
+
+struct PipelineOptions {
+  static constexpr const char* kSection = "pipeline";
+  DetectionMethod method = DetectionMethod::kSegmentation;
+  // The paper's choice: circular buffer with pixelwise median (Sec. 5.1).
+  StackingMode stacking = StackingMode::kMedian;
+  // Ground sampling distance and frame rate of the input; every option given
+  // in metres or km/h is converted with these.
+  double gsd_m_per_px = 0.3;
+  double fps = 25.0;
+  // Worker threads for per-patch detection and OpenCV; 0 = all cores.
+  int threads = 0;
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+// Every option of the pipeline's stages.
+struct PipelineConfig {
+  PipelineOptions pipeline;
+  RegistrationOptions registration;
+  MotionOptions motion;
+  SegmentationOptions segmentation;
+  DetectorOptions detector;
+  PostprocessOptions postprocess;
+  StackingOptions stacking;
+  BaselineDiffOptions baseline_diff;
+  void Check() const;
+};
+
+// Where detection ran in a frame (for drawing and statistics).
+struct PatchInfo {
+  Affine2 image_from_patch;
+  cv::Size size;
+  std::string source;  // "roi" or "stack"
+  int stack_id = -1;
+  int cluster = -1;
+};
+
+struct FrameResult {
+  int frame = 0;
+  MotionFrame motion;
+  std::vector<Detection> detections;   // final, image coordinates
+  std::vector<PatchInfo> patches;      // what detection ran on
+  int stacked_patches = 0;             // patches that came from stacks
+};
+
+class Pipeline {
+ public:
+  // Throws aerostack::Error for invalid options or an unreadable model.
+  explicit Pipeline(const PipelineConfig& config);
+  ~Pipeline();
+  // Processes the next frame (CV_8UC1, constant size).
+  void Process(const cv::Mat& gray, FrameResult* result);
+  void Reset();
+
+  const StageTimes& stage_times() const { return times_; }
+  const StackManager* stacks() const { return stacks_.get(); }
+  StackManager* mutable_stacks() { return stacks_.get(); }  // nullptr when stacking is off
+  const PipelineConfig& config() const { return config_; }
+
+ private:
+  void DetectInPatches(const std::vector<const SearchPatch*>& patches, std::vector<Detection>* out);
+
+  PipelineConfig config_;
+  std::unique_ptr<MotionDetector> motion_;
+  std::unique_ptr<StackManager> stacks_;
+  std::unique_ptr<ObjectDetector> detector_;
+  std::unique_ptr<BaselineDiffDetector> baseline_;
+  StageTimes times_;
+  int frame_index_ = 0;
+  // Per-frame buffers, kept alive across frames.
+  std::vector<SearchPatch> roi_patches_;      // one per motion cluster, reused
+  std::vector<SearchPatch> stack_patches_;    // suitable stacks of this frame
+  std::vector<SearchPatch> cluster_stacks_;   // suitable stacks of one cluster
+  std::vector<const SearchPatch*> patches_;   // what detection runs on
+  std::vector<std::vector<ScoredBox>> boxes_;
+  std::vector<cv::Point2d> positions_;
+};
+
+}  // namespace aerostack

@@ -1,0 +1,86 @@
+// End-to-end tests of the pipeline on simulated clips with exact ground
+// truth: the metrics stay above floors that a broken stage would fail, and
+// the output is identical for 1 and N threads.
+#include "aerostack/pipeline/pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/simulation/simulator.h"
+
+namespace aerostack {
+namespace {
+
+struct Clip {
+  std::vector<cv::Mat> frames;
+  GroundTruth gt;
+};
+
+Clip Simulate(const std::string& preset, int frames, int seed) {
+  SimulationOptions options;
+  options.preset = preset;
+  options.frames = frames;
+  options.seed = seed;
+  options.width = 960;
+  options.height = 540;
+  Simulator sim(options);
+  Clip clip;
+  SimulatedFrame f;
+  while (sim.Next(&f)) {
+    clip.frames.push_back(f.image.clone());
+    for (const auto& o : f.objects)
+      if (o.moving) clip.gt.objects.push_back(o.gt);
+  }
+  return clip;
+}
+
+std::vector<FrameDetections> Run(const PipelineConfig& config, const Clip& clip) {
+  Pipeline pipeline(config);
+  std::vector<FrameDetections> out;
+  FrameResult result;
+  for (const auto& frame : clip.frames) {
+    pipeline.Process(frame, &result);
+    out.push_back({result.frame, result.detections});
+  }
+  return out;
+}
+
+EvaluationResult Score(const Clip& clip, const std::vector<FrameDetections>& dets) {
+  return EvaluateSequence(EvaluationOptions{}, clip.gt, dets).result;
+}
+
+TEST(Pipeline, SegmentationOnCalmClipIsAccurateAndThreadIndependent) {
+  const Clip clip = Simulate("calm", 120, 4);
+  PipelineConfig config;
+  config.pipeline.stacking = StackingMode::kMedian;
+  config.pipeline.threads = 1;
+  const auto one = Run(config, clip);
+  config.pipeline.threads = 2;
+  const auto two = Run(config, clip);
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(one[i].detections.size(), two[i].detections.size()) << "frame " << i;
+    for (size_t j = 0; j < one[i].detections.size(); ++j) {
+      EXPECT_EQ(one[i].detections[j].box, two[i].detections[j].box) << "frame " << i;
+    }
+  }
+  const EvaluationResult r = Score(clip, one);
+  EXPECT_GE(r.f_score, 0.85) << "tp " << r.tp << " fp " << r.fp << " fn " << r.fn;
+}
+
+TEST(Pipeline, EveryMethodRunsOnUrban) {
+  const Clip clip = Simulate("urban", 80, 5);
+  for (auto method : {DetectionMethod::kSegmentation, DetectionMethod::kDetector,
+                      DetectionMethod::kBaselineDiff}) {
+    PipelineConfig config;
+    config.pipeline.method = method;
+    const EvaluationResult r = Score(clip, Run(config, clip));
+    // Floors far below the measured values (see README), above what a
+    // broken stage gives (no detections: recall 0; boxes anywhere: precision ~0).
+    EXPECT_GT(r.recall, 0.3) << ToString(method);
+    EXPECT_GT(r.precision, 0.3) << ToString(method);
+  }
+}
+
+}  // namespace
+}  // namespace aerostack
