@@ -8,3 +8,5 @@ aerostack_add_test(NAME stacking/image_stack_test SOURCES image_stack_test.cc
   DEPS aerostack_stacking)
 aerostack_add_test(NAME stacking/stack_manager_test SOURCES stack_manager_test.cc
   DEPS aerostack_stacking)
+aerostack_add_test(NAME stacking/stack_simulation_test SOURCES stack_simulation_test.cc
+  DEPS aerostack_stacking aerostack_simulation)
