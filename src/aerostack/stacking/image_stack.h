@@ -18,9 +18,16 @@
 //    was computed after the previous layer (the usual case for a stack that
 //    is used frame after frame), 8 passes otherwise.
 //
-// Validity: a per-pixel count of layers whose sample was inside the frame is
-// kept; StackedValid() is 255 where more than half of the stacked layers were
-// inside, the pixels whose stacked value comes from image data.
+// Validity: for every layer that was not wholly inside the frame the inside
+// run of each row is kept, with a per-pixel count of stacked layers outside;
+// StackedValid() is 255 where more than half of the stacked layers were
+// inside, i.e. where the stacked value comes from image data (all 255, shared,
+// while no stacked layer was cut by the frame border).
+//
+// Sampling is our own bilinear affine sampler (SampleUpright), equivalent to
+// cv::warpAffine(INTER_LINEAR, BORDER_CONSTANT 127) within 2 grey values on
+// smooth images (tested), with 16.16 fixed-point positions; it also yields the
+// in-frame runs, so cut layers need no per-pixel mask.
 #pragma once
 
 #include <cstdint>

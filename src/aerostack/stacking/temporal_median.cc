@@ -11,10 +11,9 @@ namespace aerostack {
 
 namespace {
 
-// Pixels per tile. The tile's accumulators (4 x 64 bytes for the one-pass
-// kernel, 3 x 64 for the bitwise one) fit the 16 SSE registers, so the layer
-// loop runs without spilling them; the layers of a tile (50 x 64 bytes) stay
-// in L1 across the 8 bitwise passes. Measured best among 16...512.
+// Pixels per tile of the plain kernels (remainders and compilers without
+// vector types): the layers of a tile (50 x 64 bytes) stay in L1 across the 8
+// bitwise passes. Measured best among 16...512 for plain loops.
 constexpr size_t kTile = 64;
 
 void CheckArguments(const uint8_t* layers, int count, uint8_t* median) {

@@ -19,14 +19,14 @@
 //    MSB (8 passes), counting per pass the layers below the candidate:
 //      prefix = 0
 //      for b = 7..0: cand = prefix | 1<<b; if #{x < cand} <= k: prefix = cand
-//    Pixels are processed in tiles whose layers stay in L1 across the passes;
-//    the loops are plain uint8 loops that GCC autovectorises (SSE4.2).
+//    64 pixels at a time; their layers stay in L1 across the 8 passes.
 //  * TemporalMedianIncremental: one pass. Precondition: `median` holds the
 //    exact lower median of a buffer that differs from the current one by one
 //    layer replaced (circular buffer full) or one layer appended (not full).
-//    Then ranks move by at most one, so the new median is the old one, the
+//    Then ranks move by at most one, so the new median is the old one m, the
 //    largest value below it or the smallest value above it; one pass counts
-//    #{x < m}, #{x == m} and finds those two neighbours.
+//    #{x < m}, #{x > m} and finds those two neighbours (~11 SSE instructions
+//    per 16 pixels and layer, about 4x fewer than the bitwise kernel).
 //    Proof sketch (full buffer, rank k, c_lt/c_le = #{x < m}/#{x <= m}): before
 //    the change c_lt <= k < c_le; one replacement changes each count by at most
 //    one, so k < c_lt' implies c_lt' = k + 1 (rank k is the largest value
@@ -34,6 +34,12 @@
 //    above m). Appending one layer moves k by 0 or 1 with the same bounds.
 //  * TemporalMedianNaive: std::nth_element per pixel (test oracle, bench
 //    baseline).
+// SIMD: the two fast kernels use the GCC/Clang portable vector types (16
+// uint8 lanes; SSE2/SSE4.2 or NEON code, no intrinsics) so that their
+// accumulators stay in registers, which GCC does not do for plain per-tile
+// arrays (measured 1.5-2x slower); plain uint8 loops handle the pixels left
+// over (n not a multiple of 32/64) and compilers without vector types. For
+// speed, layers should start on 64-byte boundaries (ImageStack pads them).
 #pragma once
 
 #include <cstddef>
