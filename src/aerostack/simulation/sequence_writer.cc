@@ -68,10 +68,18 @@ SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const s
   cv::VideoWriter video;
   if (!write_options.video_path.empty()) {
     const std::string ext = fs::path(write_options.video_path).extension().string();
-    const int fourcc = ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
-                                     : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-    if (!video.open(write_options.video_path, cv::CAP_FFMPEG, fourcc, options.fps,
-                    cv::Size(options.width, options.height), false))
+    const cv::Size size(options.width, options.height);
+    if (ext == ".avi") {
+      video.open(write_options.video_path, cv::CAP_FFMPEG,
+                 cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), options.fps, size, false);
+    } else {  // H.264 where FFmpeg has an encoder, else MPEG-4 part 2
+      video.open(write_options.video_path, cv::CAP_FFMPEG,
+                 cv::VideoWriter::fourcc('a', 'v', 'c', '1'), options.fps, size, false);
+      if (!video.isOpened())
+        video.open(write_options.video_path, cv::CAP_FFMPEG,
+                   cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.fps, size, false);
+    }
+    if (!video.isOpened())
       throw Error(fmt::format("cannot open video {} for writing", write_options.video_path));
   }
 

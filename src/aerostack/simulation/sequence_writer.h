@@ -21,8 +21,9 @@ namespace aerostack {
 
 struct SimulationWriteOptions {
   bool write_frames = true;  // PNG frames under DIR/frames/
-  std::string video_path;    // also (or only) write a video here; "" = none
-  // Video codec by extension: .avi -> MJPG, .mp4/.mov/.mkv -> mp4v.
+  // Video codec by extension: .avi -> MJPG, otherwise H.264 (avc1), or
+  // MPEG-4 part 2 (mp4v) where FFmpeg has no H.264 encoder.
+  std::string video_path;   // also (or only) write a video here; "" = none
   bool progress = true;     // progress line on stderr (terminals only)
   int png_compression = 1;  // 0-9; 1 keeps writing fast
   // Also save frame `preview_frame` with its ground-truth boxes drawn

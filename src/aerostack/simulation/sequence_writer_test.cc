@@ -75,6 +75,34 @@ TEST(SequenceWriterTest, FolderRoundTripsThroughTheIoReaders) {
   EXPECT_EQ(restored.width, 480);
 }
 
+TEST(SequenceWriterTest, VideoHoldsTheFrames) {
+  SimulationOptions o;
+  o.preset = "calm";
+  o.width = 320;
+  o.height = 240;
+  o.frames = 5;
+  for (const char* ext : {".avi", ".mp4"}) {
+    const std::string dir = testing::MakeTempDir();
+    SimulationWriteOptions w;
+    w.progress = false;
+    w.video_path = dir + "/video" + ext;
+    WriteSimulation(o, dir, w);
+    auto video = FrameSource::Open(w.video_path);
+    auto frames = FrameSource::Open(dir);
+    cv::Mat from_video, from_png, diff;
+    int n = 0;
+    while (frames->Read(&from_png)) {
+      ASSERT_TRUE(video->Read(&from_video)) << ext << " frame " << n;
+      ASSERT_EQ(from_video.size(), from_png.size());
+      cv::absdiff(from_video, from_png, diff);
+      EXPECT_LT(cv::mean(diff)[0], 6.0) << ext << " frame " << n;  // lossy codec
+      ++n;
+    }
+    EXPECT_EQ(n, 5);
+    EXPECT_FALSE(video->Read(&from_video));
+  }
+}
+
 TEST(SequenceWriterTest, BadOptionsFailBeforeWriting) {
   SimulationOptions o;
   o.preset = "nowhere";
