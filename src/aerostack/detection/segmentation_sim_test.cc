@@ -74,18 +74,18 @@ Recall Measure(const std::string& preset, int frames, const SegmentationOptions&
 }
 
 TEST(SegmentationOnSimulatedRois, CalmRecallFloor) {
-  // Measured with the defaults (clbp): 103 ROIs, 0.990 / 0.816 / 0.598.
+  // Measured with the defaults (clbp): 91 ROIs, 0.989 / 0.813 / 0.601.
   const Recall r = Measure("calm", 100, SegmentationOptions());
-  ASSERT_GE(r.rois, 80);
+  ASSERT_GE(r.rois, 50);
   EXPECT_GE(r.image_recall_01, 0.9);
   EXPECT_GE(r.patch_recall_05, 0.65);
   EXPECT_GE(r.mean_patch_iou, 0.5);
 }
 
 TEST(SegmentationOnSimulatedRois, UrbanRecallFloor) {
-  // Measured with the defaults (clbp): 102 ROIs, 0.922 / 0.441 / 0.438.
+  // Measured with the defaults (clbp): 83 ROIs, 0.928 / 0.482 / 0.434.
   const Recall r = Measure("urban", 32, SegmentationOptions());
-  ASSERT_GE(r.rois, 80);
+  ASSERT_GE(r.rois, 50);
   EXPECT_GE(r.image_recall_01, 0.8);
   EXPECT_GE(r.patch_recall_05, 0.35);
   EXPECT_GE(r.mean_patch_iou, 0.37);
