@@ -3,6 +3,8 @@
 // trains the ICF + Real AdaBoost vehicle detector (detection/detector_training.h)
 // and prints the held-out evaluation: ROC AUC, window precision/recall at the
 // threshold, and detection precision/recall on the held-out images.
+// With --evaluate MODEL it trains nothing and evaluates MODEL on all images of
+// the given sources (e.g. the drone model on simulated frames).
 // Every option of the sections train_detector, boost and detector_channels can
 // be set with --set section.key=value (see `aerostack config --defaults`).
 #include <fmt/core.h>
@@ -59,11 +61,14 @@ void ApplySet(const std::string& assignment, TrainState* s) {
 
 int Run(TrainState* s) {
   for (const std::string& a : s->sets) ApplySet(a, s);
-  if (s->out.empty()) throw Error("train-detector: --out MODEL is required");
-  CheckWritableOutputPath(s->out);
+  const bool evaluate_only = !s->training.evaluate_model.empty();
+  if (!evaluate_only) {
+    if (s->out.empty()) throw Error("train-detector: --out MODEL is required");
+    CheckWritableOutputPath(s->out);
+  }
   DetectorTrainingReport report;
   const DetectorModel model = TrainDetector(s->training, s->boost, s->channels, &report);
-  SaveDetectorModel(model, s->out);
+  if (!evaluate_only) SaveDetectorModel(model, s->out);
   for (const std::string& line : report.log) std::printf("%s\n", line.c_str());
   std::printf("held-out: %d images, %d positive windows (2 per vehicle), %d background windows\n",
               report.holdout_images, report.holdout_positives, report.holdout_negatives);
@@ -75,8 +80,12 @@ int Run(TrainState* s) {
       "(tp %d fp %d fn %d)\n",
       report.detection_precision, report.detection_recall, report.detection_tp, report.detection_fp,
       report.detection_fn);
-  std::printf("trained %d trees in %.1f s; wrote %s\n", model.trees.num_trees(), report.seconds,
-              s->out.c_str());
+  if (evaluate_only) {
+    std::printf("evaluated %d trees in %.1f s\n", model.trees.num_trees(), report.seconds);
+  } else {
+    std::printf("trained %d trees in %.1f s; wrote %s\n", model.trees.num_trees(), report.seconds,
+                s->out.c_str());
+  }
   return 0;
 }
 
@@ -87,7 +96,9 @@ CommandRun SetUp(CLI::App* sub) {
   sub->add_option("--gt-video", s->training.gt_video, "video with MOT ground truth");
   sub->add_option("--gt", s->training.gt, "MOT ground truth of --gt-video");
   sub->add_option("--simulate", s->training.simulate, "simulator preset as source (c)");
-  sub->add_option("--out", s->out, "model file to write")->required();
+  sub->add_option("--out", s->out, "model file to write (not with --evaluate)");
+  sub->add_option("--evaluate", s->training.evaluate_model,
+                  "evaluate this model on all images of the sources instead of training");
   sub->add_option("--num-weak", s->boost.num_weak, "number of trees");
   sub->add_option("--rounds", s->training.hard_negative_rounds, "hard-negative mining rounds");
   sub->add_option("--seed", s->training.seed, "seed of the split and the random negatives");

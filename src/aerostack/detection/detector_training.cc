@@ -66,6 +66,8 @@ void DetectorTrainingOptions::DescribeFields(OptionSet* set) {
            "hold out whole drone sequences (name before the last '_') instead of images");
   set->Add("seed", &seed, "seed of the split and of the random negatives", Range{0, 1e9});
   set->Add("threshold", &threshold, "score threshold stored in the model", Range{-100, 100});
+  set->Add("evaluate_model", &evaluate_model,
+           "evaluate this model on all images instead of training; empty = train");
   set->Add("max_images", &max_images, "use at most this many images per source; 0 = all",
            Range{0, 1e9});
   set->Add("video_frame_step", &video_frame_step, "use every n-th frame of gt_video",
@@ -527,106 +529,13 @@ SampleSet Concatenate(const std::vector<SampleSet>& parts, int num_features) {
   return all;
 }
 
-}  // namespace
-
-DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions& boost,
-                            const ChannelOptions& channels, DetectorTrainingReport* report) {
-  o.Check();
-  boost.Check();
-  channels.Check();
-  if (o.window_width % channels.shrink != 0 || o.window_height % channels.shrink != 0 ||
-      o.context_pad_px % channels.shrink != 0) {
-    throw Error(
-        fmt::format("train_detector: window {}x{} and context_pad_px {} must be multiples of "
-                    "detector_channels.shrink = {}",
-                    o.window_width, o.window_height, o.context_pad_px, channels.shrink));
-  }
-  const Stopwatch clock;
+// Held-out evaluation: window ROC AUC and precision/recall, and detection on
+// whole held-out images.
+void Evaluate(const DetectorTrainingOptions& o, const ChannelOptions& channels,
+              const DetectorOptions& scan, const std::vector<LabelledImage>& images,
+              const DetectorModel& model, DetectorTrainingReport* report) {
   DetectorTrainingReport& r = *report;
-  r = {};
-  std::vector<LabelledImage> images;
-  if (!o.drone_dir.empty()) {
-    auto drone = LoadDroneImages(o);
-    MarkHoldout(o.holdout_fraction, o.seed, o.holdout_by_sequence, &drone);
-    for (auto& im : drone) images.push_back(std::move(im));
-  }
-  if (!o.gt_video.empty()) {
-    auto video = LoadVideoFrames(o);
-    MarkHoldout(o.holdout_fraction, o.seed + 1, false, &video);
-    for (auto& im : video) images.push_back(std::move(im));
-  }
-  if (!o.simulate.empty()) {
-    auto simulated = SimulatedFrames(o);
-    MarkHoldout(o.holdout_fraction, o.seed + 2, false, &simulated);
-    for (auto& im : simulated) images.push_back(std::move(im));
-  }
-  for (const auto& im : images) (im.holdout ? r.holdout_images : r.train_images) += 1;
-  r.log.push_back(fmt::format("loaded {} images ({} training, {} held out) in {:.1f} s",
-                              images.size(), r.train_images, r.holdout_images,
-                              clock.ElapsedMs() / 1000));
-
-  DetectorModel model;
-  model.channels = channels;
-  model.window_width = o.window_width;
-  model.window_height = o.window_height;
-  model.gsd_m_per_px = o.sample_gsd_m_per_px;
-  model.threshold = o.threshold;
   const int dim = model.feature_dim();
-
-  // Training samples.
-  std::vector<SampleSet> pos_parts(images.size()), neg_parts(images.size());
-  std::vector<Box> object_sums(images.size());
-  tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
-    pos_parts[i].num_features = neg_parts[i].num_features = dim;
-    if (!images[i].holdout) {
-      ExtractImageSamples(o, channels, images[i], i, true, &pos_parts[i], &neg_parts[i],
-                          &object_sums[i]);
-    }
-  });
-  SampleSet train = Concatenate(pos_parts, dim);
-  r.train_positives = train.size();
-  if (r.train_positives == 0) throw Error("train_detector: no usable positive samples");
-  train.Append(Concatenate(neg_parts, dim));
-  r.train_negatives = train.size() - r.train_positives;
-  double obj_w = 0, obj_h = 0;
-  for (const Box& b : object_sums) obj_w += b.w, obj_h += b.h;
-  const double num_vehicles = r.train_positives / 4.0;
-  obj_w /= num_vehicles;
-  obj_h /= num_vehicles;
-  model.object_box = {0.5 * (o.window_width - obj_w), 0.5 * (o.window_height - obj_h), obj_w,
-                      obj_h};
-  r.log.push_back(
-      fmt::format("training samples: {} positive (4 per vehicle), {} random negative; mean vehicle "
-                  "{:.1f}x{:.1f} "
-                  "px in the {}x{} window ({:.1f} s)",
-                  r.train_positives, r.train_negatives, obj_w, obj_h, o.window_width,
-                  o.window_height, clock.ElapsedMs() / 1000));
-
-  DetectorOptions scan;
-  scan.model_gsd_m_per_px = scan.gsd_m_per_px = o.sample_gsd_m_per_px;
-  scan.use_model_threshold = true;
-  for (int round = 0; round <= o.hard_negative_rounds; ++round) {
-    BoostOptions b = boost;
-    if (round < o.hard_negative_rounds) b.num_weak = std::min(boost.num_weak, o.mining_num_weak);
-    model.trees = TrainRealAdaBoost(b, train);
-    r.log.push_back(fmt::format("round {}: {} trees on {} samples ({:.1f} s)", round, b.num_weak,
-                                train.size(), clock.ElapsedMs() / 1000));
-    if (round == o.hard_negative_rounds) break;
-    const VehicleDetector detector(scan, model);
-    std::vector<SampleSet> hard_parts;
-    ForEachImage(
-        images, false,
-        [&](size_t i, SampleSet* out) { MineImage(o, channels, detector, images[i], out); },
-        &hard_parts, dim);
-    const SampleSet hard = Concatenate(hard_parts, dim);
-    r.hard_negatives += hard.size();
-    r.train_negatives += hard.size();
-    train.Append(hard);
-    r.log.push_back(fmt::format("round {}: mined {} hard negatives ({:.1f} s)", round, hard.size(),
-                                clock.ElapsedMs() / 1000));
-  }
-
-  // Held-out evaluation.
   if (r.holdout_images > 0) {
     std::vector<SampleSet> hp(images.size()), hn(images.size());
     tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
@@ -687,6 +596,124 @@ DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions
     r.detection_precision = tpd + r.detection_fp > 0 ? double(tpd) / (tpd + r.detection_fp) : 0;
     r.detection_recall = tpd + r.detection_fn > 0 ? double(tpd) / (tpd + r.detection_fn) : 0;
   }
+}
+
+}  // namespace
+
+DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions& boost,
+                            const ChannelOptions& channels, DetectorTrainingReport* report) {
+  o.Check();
+  boost.Check();
+  channels.Check();
+  if (o.window_width % channels.shrink != 0 || o.window_height % channels.shrink != 0 ||
+      o.context_pad_px % channels.shrink != 0) {
+    throw Error(
+        fmt::format("train_detector: window {}x{} and context_pad_px {} must be multiples of "
+                    "detector_channels.shrink = {}",
+                    o.window_width, o.window_height, o.context_pad_px, channels.shrink));
+  }
+  const Stopwatch clock;
+  DetectorTrainingReport& r = *report;
+  r = {};
+  std::vector<LabelledImage> images;
+  if (!o.drone_dir.empty()) {
+    auto drone = LoadDroneImages(o);
+    MarkHoldout(o.holdout_fraction, o.seed, o.holdout_by_sequence, &drone);
+    for (auto& im : drone) images.push_back(std::move(im));
+  }
+  if (!o.gt_video.empty()) {
+    auto video = LoadVideoFrames(o);
+    MarkHoldout(o.holdout_fraction, o.seed + 1, false, &video);
+    for (auto& im : video) images.push_back(std::move(im));
+  }
+  if (!o.simulate.empty()) {
+    auto simulated = SimulatedFrames(o);
+    MarkHoldout(o.holdout_fraction, o.seed + 2, false, &simulated);
+    for (auto& im : simulated) images.push_back(std::move(im));
+  }
+  if (!o.evaluate_model.empty()) {
+    for (auto& im : images) im.holdout = true;
+  }
+  for (const auto& im : images) (im.holdout ? r.holdout_images : r.train_images) += 1;
+  r.log.push_back(fmt::format("loaded {} images ({} training, {} held out) in {:.1f} s",
+                              images.size(), r.train_images, r.holdout_images,
+                              clock.ElapsedMs() / 1000));
+
+  DetectorModel model;
+  model.channels = channels;
+  model.window_width = o.window_width;
+  model.window_height = o.window_height;
+  model.gsd_m_per_px = o.sample_gsd_m_per_px;
+  model.threshold = o.threshold;
+  const int dim = model.feature_dim();
+  DetectorOptions scan;
+  scan.model_gsd_m_per_px = scan.gsd_m_per_px = o.sample_gsd_m_per_px;
+  scan.use_model_threshold = true;
+  if (!o.evaluate_model.empty()) {
+    model = LoadDetectorModel(o.evaluate_model);
+    model.threshold = o.threshold;  // evaluate at train_detector.threshold
+    if (model.window_width != o.window_width || model.window_height != o.window_height ||
+        model.gsd_m_per_px != o.sample_gsd_m_per_px || !(model.channels == channels)) {
+      throw Error(o.evaluate_model +
+                  ": window, GSD or channel configuration differs from the training options");
+    }
+    r.log.push_back("evaluating " + o.evaluate_model + " on all images (no training)");
+    Evaluate(o, channels, scan, images, model, &r);
+    r.seconds = clock.ElapsedMs() / 1000;
+    return model;
+  }
+
+  // Training samples.
+  std::vector<SampleSet> pos_parts(images.size()), neg_parts(images.size());
+  std::vector<Box> object_sums(images.size());
+  tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
+    pos_parts[i].num_features = neg_parts[i].num_features = dim;
+    if (!images[i].holdout) {
+      ExtractImageSamples(o, channels, images[i], i, true, &pos_parts[i], &neg_parts[i],
+                          &object_sums[i]);
+    }
+  });
+  SampleSet train = Concatenate(pos_parts, dim);
+  r.train_positives = train.size();
+  if (r.train_positives == 0) throw Error("train_detector: no usable positive samples");
+  train.Append(Concatenate(neg_parts, dim));
+  r.train_negatives = train.size() - r.train_positives;
+  double obj_w = 0, obj_h = 0;
+  for (const Box& b : object_sums) obj_w += b.w, obj_h += b.h;
+  const double num_vehicles = r.train_positives / 4.0;
+  obj_w /= num_vehicles;
+  obj_h /= num_vehicles;
+  model.object_box = {0.5 * (o.window_width - obj_w), 0.5 * (o.window_height - obj_h), obj_w,
+                      obj_h};
+  r.log.push_back(
+      fmt::format("training samples: {} positive (4 per vehicle), {} random negative; mean vehicle "
+                  "{:.1f}x{:.1f} "
+                  "px in the {}x{} window ({:.1f} s)",
+                  r.train_positives, r.train_negatives, obj_w, obj_h, o.window_width,
+                  o.window_height, clock.ElapsedMs() / 1000));
+
+  for (int round = 0; round <= o.hard_negative_rounds; ++round) {
+    BoostOptions b = boost;
+    if (round < o.hard_negative_rounds) b.num_weak = std::min(boost.num_weak, o.mining_num_weak);
+    model.trees = TrainRealAdaBoost(b, train);
+    r.log.push_back(fmt::format("round {}: {} trees on {} samples ({:.1f} s)", round, b.num_weak,
+                                train.size(), clock.ElapsedMs() / 1000));
+    if (round == o.hard_negative_rounds) break;
+    const VehicleDetector detector(scan, model);
+    std::vector<SampleSet> hard_parts;
+    ForEachImage(
+        images, false,
+        [&](size_t i, SampleSet* out) { MineImage(o, channels, detector, images[i], out); },
+        &hard_parts, dim);
+    const SampleSet hard = Concatenate(hard_parts, dim);
+    r.hard_negatives += hard.size();
+    r.train_negatives += hard.size();
+    train.Append(hard);
+    r.log.push_back(fmt::format("round {}: mined {} hard negatives ({:.1f} s)", round, hard.size(),
+                                clock.ElapsedMs() / 1000));
+  }
+
+  Evaluate(o, channels, scan, images, model, &r);
   r.seconds = clock.ElapsedMs() / 1000;
   return model;
 }

@@ -90,6 +90,9 @@ struct DetectorTrainingOptions {
   int seed = 1;
   // Score threshold stored in the model and used for the reported precision/recall.
   double threshold = 0.0;
+  // Evaluate this model file on all images of the sources instead of
+  // training (e.g. the drone model on simulated frames); empty = train.
+  std::string evaluate_model;
   // Use at most this many images of each source (0 = all); for quick tests.
   int max_images = 0;
   // Every n-th frame of gt_video is used.
