@@ -35,7 +35,10 @@ constexpr std::pair<SimulationFault, const char*> kFaultNames[] = {
 template <typename E, size_t N>
 std::string Choices(const std::pair<E, const char*> (&names)[N]) {
   std::string out;
-  for (const auto& [e, name] : names) out += (out.empty() ? "" : "|") + std::string(name);
+  for (const auto& [e, name] : names) {
+    if (!out.empty()) out += '|';
+    out += name;
+  }
   return out;
 }
 
