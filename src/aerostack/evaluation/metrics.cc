@@ -1,5 +1,11 @@
 #include "aerostack/evaluation/metrics.h"
 
+// GCC 12 reports a false -Wrestrict inside the std::string concatenation of
+// OptionSet::AddEnum's lambdas (GCC bug 105329), instantiated here.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+
 #include <algorithm>
 
 #include "aerostack/evaluation/hungarian.h"

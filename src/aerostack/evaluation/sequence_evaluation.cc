@@ -17,6 +17,8 @@ SequenceEvaluation EvaluateSequence(const EvaluationOptions& options, const Grou
     gt_first = gt_by_frame.begin()->first;
     gt_last = gt_by_frame.rbegin()->first;
   }
+  out.gt_first_frame = gt_first;
+  out.gt_last_frame = gt_last;
   out.first_frame = std::max(gt_first, options.first_frame);
   out.last_frame = options.last_frame >= 0 ? std::min(gt_last, options.last_frame) : gt_last;
 

@@ -25,6 +25,9 @@ struct SequenceEvaluation {
   // Evaluated range, inclusive; empty (last < first) when nothing overlaps.
   int first_frame = 0;
   int last_frame = -1;
+  // The ground truth's annotated range (last < first when it has no boxes).
+  int gt_first_frame = 0;
+  int gt_last_frame = -1;
   // Detections (and their frames) beyond the ground truth's annotated range.
   long long detections_outside_gt = 0;
   long long detection_frames_outside_gt = 0;

@@ -1,0 +1,146 @@
+// `aerostack eval --gt GT --det DET [--det DET2 ...]`: scores detection files
+// against ground truth with the paper's metrics (evaluation/metrics.h) and
+// prints a Table-2-style table, one column per detection file (e.g. without
+// and with stacking side by side). --json FILE writes the numbers: one file
+// gives an object with the keys tp fp fn precision recall f_score n_moda
+// n_modp (and more); several give {"gt":..,"columns":[{"name":..,"det":..,
+// ...}, ...]}.
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "aerostack/cli/command_registry.h"
+#include "aerostack/evaluation/detection_files.h"
+#include "aerostack/evaluation/report.h"
+#include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/io/ground_truth.h"
+#include "aerostack/util/atomic_file.h"
+#include "aerostack/util/error.h"
+#include "aerostack/util/logging.h"
+#include "aerostack/util/options.h"
+
+namespace aerostack::cli {
+namespace {
+
+struct EvalState {
+  std::string gt;
+  std::vector<std::string> det;
+  std::vector<std::string> names;
+  std::string dnc_classes = "motorcycle,bicycle,pedestrian";
+  bool one_based = false;
+  double iou = EvaluationOptions{}.iou_threshold;
+  std::string frames;
+  std::string dnc_overlap = std::string(ToString(EvaluationOptions{}.dnc_overlap));
+  std::string modp = std::string(ToString(EvaluationOptions{}.modp_convention));
+  std::string json;
+};
+
+std::vector<std::string> ColumnNames(const EvalState& s) {
+  if (!s.names.empty()) {
+    if (s.names.size() != s.det.size()) {
+      throw Error(
+          fmt::format("--name given {} times for {} --det files", s.names.size(), s.det.size()));
+    }
+    return s.names;
+  }
+  std::vector<std::string> names;
+  std::set<std::string> seen;
+  bool unique = true;
+  for (const auto& d : s.det) {
+    names.push_back(std::filesystem::path(d).stem().string());
+    unique = unique && seen.insert(names.back()).second;
+  }
+  return unique ? names : s.det;
+}
+
+int RunEval(const EvalState& s) {
+  EvaluationOptions options;
+  {
+    OptionSet set(EvaluationOptions::kSection);
+    options.DescribeFields(&set);
+    set.SetFromText("dnc_overlap", s.dnc_overlap);
+    set.SetFromText("modp_convention", s.modp);
+  }
+  options.iou_threshold = s.iou;
+  if (!s.frames.empty()) ParseFrameRange(s.frames, "--frames", &options);
+  options.Check();
+  GroundTruthReadOptions read;
+  read.one_based = s.one_based;
+  read.dnc_classes = ParseClassList(s.dnc_classes, "--dnc-class");
+  if (!s.json.empty()) CheckWritableOutputPath(s.json);
+
+  const GroundTruth gt = ReadGroundTruth(s.gt, read);
+  if (gt.objects.empty()) LogWarning("{}: ground truth holds no boxes", s.gt);
+  const std::vector<std::string> names = ColumnNames(s);
+  std::vector<ResultColumn> columns;
+  nlohmann::json json_columns = nlohmann::json::array();
+  for (size_t i = 0; i < s.det.size(); ++i) {
+    const SequenceEvaluation e =
+        EvaluateSequence(options, gt, ReadDetectionsFile(s.det[i], s.one_based));
+    if (e.detections_outside_gt > 0) {
+      LogWarning(
+          "{}: {} detections on {} frames outside the ground truth's frames {}..{} were not "
+          "scored (wrong file pair, or a 0/1-based frame mix-up? see --one-based)",
+          s.det[i], e.detections_outside_gt, e.detection_frames_outside_gt, e.gt_first_frame,
+          e.gt_last_frame);
+    }
+    if (e.result.frames == 0) LogWarning("{}: no frame was evaluated", s.det[i]);
+    columns.push_back({names[i], e.result});
+    nlohmann::json j = ResultToJson(e.result);
+    j["name"] = names[i];
+    j["det"] = s.det[i];
+    j["first_frame"] = e.first_frame;
+    j["last_frame"] = e.last_frame;
+    j["detections_outside_gt"] = e.detections_outside_gt;
+    json_columns.push_back(std::move(j));
+  }
+  std::fputs(FormatResultTable(columns).c_str(), stdout);
+
+  if (!s.json.empty()) {
+    nlohmann::json out;
+    if (json_columns.size() == 1) {
+      out = json_columns[0];
+    } else {
+      out["columns"] = json_columns;
+    }
+    out["gt"] = s.gt;
+    out["iou_threshold"] = options.iou_threshold;
+    out["dnc_overlap"] = std::string(ToString(options.dnc_overlap));
+    WriteFileAtomically(s.json, out.dump(2) + "\n");
+  }
+  return 0;
+}
+
+CommandRun SetUp(CLI::App* sub) {
+  auto s = std::make_shared<EvalState>();
+  sub->add_option("--gt", s->gt, "ground-truth file (MOT gt or frame,x,y,w,h)")->required();
+  sub->add_option("--det", s->det,
+                  "detection file(s), MOT CSV or .jsonl; several print side by side")
+      ->required();
+  sub->add_option("--name", s->names, "column name per --det file (default: file stem)");
+  sub->add_option("--dnc-class", s->dnc_classes,
+                  "classes treated as do-not-care, comma-separated, or none")
+      ->capture_default_str();
+  sub->add_flag("--one-based", s->one_based, "frame numbers in GT and detections start at 1");
+  sub->add_option("--iou", s->iou, "minimum IoU of a true positive")->capture_default_str();
+  sub->add_option("--frames", s->frames, "evaluated frames A:B (0-based, inclusive), A: or :B");
+  sub->add_option("--dnc-overlap", s->dnc_overlap,
+                  "unmatched detection excused by a do-not-care box: kernel (IoU >= --iou) | any")
+      ->capture_default_str();
+  sub->add_option("--modp", s->modp,
+                  "N-MODP convention reported first: f4de (skip frames without matches) | clear")
+      ->capture_default_str();
+  sub->add_option("--json", s->json, "also write the results as JSON to this file");
+  return [s] { return RunEval(*s); };
+}
+
+const CommandRegistrar kRegistrar{
+    "eval", "Score detections against ground truth (Table 2: P, R, f, N-MODA, N-MODP)", SetUp};
+
+}  // namespace
+}  // namespace aerostack::cli

@@ -1,0 +1,157 @@
+// End-to-end checks of `aerostack eval` and `aerostack stats` (the binary is
+// run as a user would run it).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "aerostack/io/ground_truth.h"
+#include "aerostack/util/test_support.h"
+
+namespace aerostack {
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+RunResult RunAerostack(const std::string& dir, const std::string& args) {
+  const std::string cmd = std::string("\"") + AEROSTACK_BINARY + "\" " + args + " >" + dir +
+                          "/out.txt 2>" + dir + "/err.txt";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(dir + "/out.txt");
+  r.err = Slurp(dir + "/err.txt");
+  return r;
+}
+
+// 6 frames, two cars (10 x 20) and a bicycle on every frame, MOT gt format.
+std::string WriteGroundTruth(const std::string& dir) {
+  const std::string path = dir + "/gt.txt";
+  std::ofstream out(path);
+  for (int f = 0; f < 6; ++f) {
+    out << FormatMotGroundTruthLine({.frame = f, .id = 1, .box = {10.0 + f, 10, 10, 20}});
+    out << FormatMotGroundTruthLine({.frame = f, .id = 2, .box = {60, 30.0 + f, 10, 20}});
+    out << FormatMotGroundTruthLine(
+        {.frame = f, .id = 3, .box = {100, 100, 4, 8}, .object_class = ObjectClass::kBicycle});
+  }
+  return path;
+}
+
+TEST(EvalCommandTest, GroundTruthAgainstItselfGivesPerfectScores) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const RunResult r =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + gt + " --json " + dir + "/r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("f-score"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir + "/r.json"));
+  for (const char* key : {"tp", "fp", "fn", "precision", "recall", "f_score", "n_moda", "n_modp"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["tp"], 12);
+  EXPECT_EQ(j["fp"], 0);
+  EXPECT_EQ(j["fn"], 0);
+  EXPECT_EQ(j["dnc_excused"], 6);  // the bicycle's own boxes, read as detections
+  EXPECT_DOUBLE_EQ(j["f_score"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["n_modp"].get<double>(), 1.0);
+}
+
+TEST(EvalCommandTest, ShiftedDetectionsGiveClosedFormIouSideBySide) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  // Detections shifted by (dx, dy) = (2, 4), written 1-based as MOTChallenge does.
+  const std::string det = dir + "/shifted.csv";
+  {
+    std::ofstream out(det);
+    for (int f = 0; f < 6; ++f) {
+      out << f + 1 << ",-1," << 12 + f << ",14,10,20,0.9,-1,-1,-1\n";
+      out << f + 1 << ",-1,62," << 34 + f << ",10,20,0.9,-1,-1,-1\n";
+    }
+  }
+  const std::string gt1 = dir + "/gt1.txt";  // the same GT, 1-based
+  {
+    std::ofstream out(gt1);
+    for (int f = 0; f < 6; ++f) {
+      out << f + 1 << ",1," << 10 + f << ",10,10,20,1,1,1\n";
+      out << f + 1 << ",2,60," << 30 + f << ",10,20,1,1,1\n";
+    }
+  }
+  const RunResult r = RunAerostack(dir, "eval --one-based --gt " + gt1 + " --det " + gt1 + " " +
+                                            det + " --json " + dir + "/r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("shifted"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir + "/r.json"));
+  ASSERT_EQ(j["columns"].size(), 2u);
+  const double inter = (10.0 - 2) * (20.0 - 4);
+  EXPECT_NEAR(j["columns"][1]["n_modp"].get<double>(), inter / (2 * 200 - inter), 1e-12);
+  EXPECT_DOUBLE_EQ(j["columns"][0]["n_modp"].get<double>(), 1.0);
+  EXPECT_EQ(j["columns"][1]["tp"], 12);
+}
+
+TEST(EvalCommandTest, FrameRangeAndIouFlags) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const RunResult r = RunAerostack(
+      dir, "eval --gt " + gt + " --det " + gt + " --frames 2:3 --json " + dir + "/r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir + "/r.json"));
+  EXPECT_EQ(j["frames"], 2);
+  EXPECT_EQ(j["tp"], 4);
+}
+
+TEST(EvalCommandTest, ErrorsAreOneLineAndNonZero) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const RunResult missing = RunAerostack(dir, "eval --gt " + gt + " --det " + dir + "/nope.csv");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("nope.csv"), std::string::npos) << missing.err;
+  EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
+
+  const std::string bad = dir + "/bad.csv";
+  std::ofstream(bad) << "0,-1,1,2,3,4\n# comment\n1,-1,1,2,x,4\n";
+  const RunResult malformed = RunAerostack(dir, "eval --gt " + gt + " --det " + bad);
+  EXPECT_EQ(malformed.exit_code, 1);
+  EXPECT_NE(malformed.err.find("bad.csv:3"), std::string::npos) << malformed.err;
+  EXPECT_EQ(std::count(malformed.err.begin(), malformed.err.end(), '\n'), 1) << malformed.err;
+
+  const RunResult iou = RunAerostack(dir, "eval --gt " + gt + " --det " + gt + " --iou 2");
+  EXPECT_EQ(iou.exit_code, 1);
+  EXPECT_NE(iou.err.find("iou_threshold"), std::string::npos) << iou.err;
+}
+
+TEST(StatsCommandTest, CountsObjectsAndBoxesByKind) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const RunResult r = RunAerostack(dir, "stats --gt " + gt + " --fps 30 --json " + dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir + "/s.json"));
+  EXPECT_EQ(j["frames"], 6);
+  EXPECT_EQ(j["moving_objects"], 3);
+  EXPECT_EQ(j["single_detections"], 18);
+  EXPECT_EQ(j["moving_vehicles"], 2);
+  EXPECT_EQ(j["vehicle_single_detections"], 12);
+  EXPECT_EQ(j["dnc_objects"], 1);
+  EXPECT_EQ(j["dnc_single_detections"], 6);
+  // With no do-not-care classes the bicycle counts as a vehicle.
+  const RunResult all =
+      RunAerostack(dir, "stats --gt " + gt + " --dnc-class none --json " + dir + "/a.json");
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(dir + "/a.json"))["moving_vehicles"], 3);
+  EXPECT_EQ(RunAerostack(dir, "stats --gt " + gt + " --fps=-1").exit_code, 1);
+}
+
+}  // namespace
+}  // namespace aerostack

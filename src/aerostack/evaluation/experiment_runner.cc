@@ -1,0 +1,71 @@
+#include "aerostack/evaluation/experiment_runner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "aerostack/util/progress.h"
+#include "aerostack/util/stop_signal.h"
+#include "aerostack/util/timer.h"
+
+namespace aerostack {
+
+RunSummary RunCells(const RunnerOptions& options, const std::vector<Cell>& cells,
+                    const CellFunction& run_cell, ResultsStore* store) {
+  Stopwatch total_watch;
+  RunSummary summary;
+  summary.total = static_cast<int>(cells.size());
+  std::vector<const Cell*> pending;
+  for (const Cell& c : cells) {
+    if (store->Has(c.key)) {
+      ++summary.skipped;
+    } else {
+      pending.push_back(&c);
+    }
+  }
+  int threads =
+      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min(threads, static_cast<int>(pending.size())));
+
+  ProgressLine progress("cells", static_cast<long long>(pending.size()));
+  if (!options.progress) progress.set_enabled(false);
+  std::atomic<size_t> next{0};
+  std::mutex mutex;  // guards summary and progress
+  long long done = 0;
+  auto worker = [&] {
+    while (true) {
+      if (StopRequested()) return;
+      const size_t i = next.fetch_add(1);
+      if (i >= pending.size()) return;
+      const Cell& cell = *pending[i];
+      Stopwatch watch;
+      std::string failure;
+      try {
+        const EvaluationResult result = run_cell(cell);
+        store->Append(cell, result, watch.ElapsedMs() / 1000.0);
+      } catch (const std::exception& e) {
+        failure = "cell " + cell.key + ": " + e.what();
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      if (failure.empty()) {
+        ++summary.finished;
+      } else {
+        ++summary.failed;
+        summary.failures.push_back(failure);
+      }
+      progress.Update(++done);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  if (!pending.empty()) worker();
+  for (auto& t : pool) t.join();
+  progress.Finish();
+  summary.not_started = static_cast<int>(pending.size()) - summary.finished - summary.failed;
+  summary.seconds = total_watch.ElapsedMs() / 1000.0;
+  return summary;
+}
+
+}  // namespace aerostack

@@ -1,0 +1,41 @@
+// Runs the cells of an experiment on worker threads, skipping cells the
+// results store already holds, appending each finished cell at once, and
+// drawing a progress line with ETA (util/progress.h). The cell function is
+// the caller's (the pipeline for `aerostack experiment`, a fake in tests); it
+// must be safe to call from several threads at once.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "aerostack/evaluation/experiment.h"
+#include "aerostack/evaluation/metrics.h"
+#include "aerostack/evaluation/results_store.h"
+
+namespace aerostack {
+
+using CellFunction = std::function<EvaluationResult(const Cell&)>;
+
+struct RunnerOptions {
+  int threads = 0;       // 0 = std::thread::hardware_concurrency()
+  bool progress = true;  // progress line on stderr (only drawn on a terminal)
+};
+
+struct RunSummary {
+  int total = 0;
+  int skipped = 0;                    // already in the store
+  int finished = 0;                   // run and stored now
+  int failed = 0;                     // threw; not stored, so a rerun retries them
+  int not_started = 0;                // left because a stop was requested (SIGINT/SIGTERM)
+  std::vector<std::string> failures;  // "cell KEY: message"
+  double seconds = 0.0;
+};
+
+// A cell that throws is reported in the summary and the others go on.
+// A stop request (util/stop_signal.h) lets running cells finish, stores
+// them, and starts no new cell.
+RunSummary RunCells(const RunnerOptions& options, const std::vector<Cell>& cells,
+                    const CellFunction& run_cell, ResultsStore* store);
+
+}  // namespace aerostack
