@@ -76,8 +76,10 @@ bool InFrameRows(const Affine2& A, cv::Size stack_size, cv::Size frame, std::vec
     ClipInterval(A(1, 1) * vc + A(1, 2), A(1, 0), 0.0, H, &lo, &hi);
     int u_lo = width, u_hi = width;
     if (lo <= hi) {
-      u_lo = std::clamp(static_cast<int>(std::ceil(lo - 0.5)), 0, width);
-      u_hi = std::clamp(static_cast<int>(std::floor(hi - 0.5)) + 1, u_lo, width);
+      // Clamp in double before converting (far-away areas give huge bounds).
+      u_lo = static_cast<int>(std::clamp(std::ceil(lo - 0.5), 0.0, double(width)));
+      u_hi = std::clamp(static_cast<int>(std::clamp(std::floor(hi - 0.5), -1.0, double(width))) + 1,
+                        u_lo, width);
       // Settle the ends with the exact test (rounding of the division).
       while (u_lo < u_hi && !inside(u_lo)) ++u_lo;
       while (u_lo > 0 && inside(u_lo - 1)) --u_lo;
@@ -138,13 +140,18 @@ bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat
     double lo = 0, hi = width;
     ClipInterval(x0, M(0, 0), 0.05, W - 1.05, &lo, &hi);
     ClipInterval(y0, M(1, 0), 0.05, H - 1.05, &lo, &hi);
-    int u_lo = std::clamp(static_cast<int>(std::ceil(lo)) + 1, in_lo, in_hi);
-    int u_hi = std::clamp(static_cast<int>(std::floor(hi)) - 1, in_lo, in_hi);
-    if (u_hi < u_lo) u_hi = u_lo = in_hi;
+    const double w = width;
+    int u_lo = std::clamp(static_cast<int>(std::clamp(std::ceil(lo), -1.0, w)) + 1, in_lo, in_hi);
+    int u_hi =
+        std::clamp(static_cast<int>(std::clamp(std::floor(hi), 0.0, w + 1)) - 1, in_lo, in_hi);
+    if (!(lo <= hi) || u_hi < u_lo) u_hi = u_lo = in_hi;
     std::fill(out, out + in_lo, kOutsideFill);
     for (int u = in_lo; u < u_lo; ++u) out[u] = careful(x0 + M(0, 0) * u, y0 + M(1, 0) * u);
-    int64_t X = std::llround((x0 + M(0, 0) * u_lo) * 65536.0);
-    int64_t Y = std::llround((y0 + M(1, 0) * u_lo) * 65536.0);
+    int64_t X = 0, Y = 0;
+    if (u_lo < u_hi) {  // inside the frame, so the fixed-point values are small
+      X = std::llround((x0 + M(0, 0) * u_lo) * 65536.0);
+      Y = std::llround((y0 + M(1, 0) * u_lo) * 65536.0);
+    }
     for (int u = u_lo; u < u_hi; ++u, X += dX, Y += dY) {
       const int ix = static_cast<int>(X >> 16), iy = static_cast<int>(Y >> 16);
       const int fx = static_cast<int>((X >> 6) & 1023), fy = static_cast<int>((Y >> 6) & 1023);

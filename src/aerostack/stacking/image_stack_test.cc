@@ -169,6 +169,11 @@ TEST(ImageStackTest, PixelsOutsideTheFrameAre127) {
   }
   EXPECT_GT(outside, 100);
   EXPECT_GT(inside, 100);
+  // Far away (a diverged master): all fill, nothing valid, no overflow.
+  ImageStack far(StackArrangement::kCircularMedian, w, l, 3);
+  far.AddLayer(frame, ImageFromUprightPatch({1e12, -3e11}, 0.7, w, l));
+  EXPECT_EQ(cv::countNonZero(far.Stacked() != kOutsideFill), 0);
+  EXPECT_EQ(cv::countNonZero(far.StackedValid()), 0);
 }
 
 TEST(ImageStackTest, ValidIsTheMajorityOfInFrameLayers) {

@@ -139,11 +139,12 @@ void StackingOptions::Check() const {
 Suitability CheckSuitability(const StackingOptions& options, const MasterInfo& master,
                              const MotionCluster& cluster) {
   if (!master.layer_added) return Suitability::kNoLayerThisFrame;
-  if (cv::norm(master.velocity - cluster.velocity) > options.velocity_tolerance_px) {
+  // Written as !(x <= tolerance) so that NaN fails.
+  if (!(cv::norm(master.velocity - cluster.velocity) <= options.velocity_tolerance_px)) {
     return Suitability::kVelocity;
   }
-  if (std::abs(WrapAngle(master.direction_rad - cluster.direction_rad)) >
-      options.angle_tolerance_deg * M_PI / 180.0) {
+  if (!(std::abs(WrapAngle(master.direction_rad - cluster.direction_rad)) <=
+        options.angle_tolerance_deg * M_PI / 180.0)) {
     return Suitability::kDirection;
   }
   OrientedBox area;
