@@ -107,7 +107,10 @@ std::string FormatConfig(const std::vector<OptionSet*>& sets) {
       std::string help = f.help;
       if (f.kind == OptionField::Kind::kEnum) {
         std::string list;
-        for (const auto& c : f.choices) list += (list.empty() ? "" : " | ") + c;
+        for (const auto& c : f.choices) {
+          if (!list.empty()) list += " | ";
+          list += c;
+        }
         help += " (" + list + ")";
       }
       out += fmt::format("# {}\n{} = {}\n", help, f.key, f.to_toml());

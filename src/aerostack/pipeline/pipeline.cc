@@ -1,6 +1,7 @@
 #include "aerostack/pipeline/pipeline.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <opencv2/core/utility.hpp>
 
@@ -50,6 +51,16 @@ bool FromString(std::string_view s, StackingMode* m) {
   return false;
 }
 
+std::string_view ToString(StackSearch s) { return s == StackSearch::kRoi ? "roi" : "stack"; }
+
+bool FromString(std::string_view s, StackSearch* out) {
+  if (s == "roi" || s == "stack") {
+    *out = s == "roi" ? StackSearch::kRoi : StackSearch::kStack;
+    return true;
+  }
+  return false;
+}
+
 void PipelineOptions::DescribeFields(OptionSet* set) {
   set->AddEnum("method", &method, "detection method inside motion ROIs",
                {DetectionMethod::kSegmentation, DetectionMethod::kDetector,
@@ -57,6 +68,10 @@ void PipelineOptions::DescribeFields(OptionSet* set) {
   set->AddEnum("stacking", &stacking, "image stacking: off or the stack arrangement",
                {StackingMode::kOff, StackingMode::kAccumulation, StackingMode::kMean,
                 StackingMode::kMedian});
+  set->AddEnum("stack_search", &stack_search,
+               "where detection searches a suitable stack: the motion ROI's extent (roi, Sec. 4.5) "
+               "or the whole stack area (stack)",
+               {StackSearch::kRoi, StackSearch::kStack});
   set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance of the input (m/px)",
            Range{0.01, 10.0});
   set->Add("fps", &fps, "frame rate of the input (Hz)", Range{1.0, 1000.0});
@@ -82,6 +97,28 @@ PipelineConfig Resolve(PipelineConfig c) {
     case StackingMode::kOff: break;
   }
   return c;
+}
+
+// Sec. 4.5: a suitable stack replaces the image of the motion ROI, so
+// detection searches the ROI's extent inside the stacked image (not the whole
+// stack area: the segmentation quantile assumes the object fills ~q of the
+// searched pixels). Crops `patch` to the axis-aligned hull of `roi` in patch
+// coordinates (criterion 2 keeps it inside) and shifts image_from_patch.
+void CropStackToRoi(const OrientedBox& roi, SearchPatch* patch) {
+  const Affine2 patch_from_image = Invert(patch->image_from_patch);
+  std::vector<cv::Point2d> corners;
+  for (const cv::Point2d& c : roi.Corners()) corners.push_back(Apply(patch_from_image, c));
+  const Box hull = Intersect(BoundingBox(corners),
+                             Box{0, 0, double(patch->image.cols), double(patch->image.rows)});
+  const int x0 = static_cast<int>(std::floor(hull.x)), y0 = static_cast<int>(std::floor(hull.y));
+  const int x1 = static_cast<int>(std::ceil(hull.right())), y1 = static_cast<int>(std::ceil(hull.bottom()));
+  if (x1 - x0 < 2 || y1 - y0 < 2) return;
+  const cv::Rect r(x0, y0, x1 - x0, y1 - y0);
+  patch->image = patch->image(r);
+  if (!patch->valid.empty()) patch->valid = patch->valid(r);
+  const cv::Point2d t = Apply(patch->image_from_patch, cv::Point2d(x0, y0));
+  patch->image_from_patch(0, 2) = t.x;
+  patch->image_from_patch(1, 2) = t.y;
 }
 
 }  // namespace
@@ -177,7 +214,10 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
   for (int c = 0; c < n_clusters; ++c) {
     cluster_stacks_.clear();
     if (stacks_) stacks_->SuitablePatches(motion, c, &cluster_stacks_);
-    for (auto& sp : cluster_stacks_) stack_patches_.push_back(std::move(sp));
+    for (auto& sp : cluster_stacks_) {
+      if (config_.pipeline.stack_search == StackSearch::kRoi) CropStackToRoi(motion.clusters[c].roi, &sp);
+      stack_patches_.push_back(std::move(sp));
+    }
     if (cluster_stacks_.empty()) {
       ExtractRoiPatch(gray, motion.clusters[c], c, &roi_patches_[c]);
       patches_.push_back(&roi_patches_[c]);

@@ -44,11 +44,20 @@ enum class StackingMode { kOff, kAccumulation, kMean, kMedian };
 std::string_view ToString(StackingMode m);
 bool FromString(std::string_view s, StackingMode* m);
 
+// Where detection searches a suitable stack (see PipelineOptions).
+enum class StackSearch { kRoi, kStack };
+std::string_view ToString(StackSearch s);
+bool FromString(std::string_view s, StackSearch* out);
+
 struct PipelineOptions {
   static constexpr const char* kSection = "pipeline";
   DetectionMethod method = DetectionMethod::kSegmentation;
   // The paper's choice: circular buffer with pixelwise median (Sec. 5.1).
   StackingMode stacking = StackingMode::kMedian;
+  // Sec. 4.5 replaces "the original image of the motion cluster" by the
+  // stacked image: detection searches the motion ROI's extent inside the
+  // stack (roi). `stack` searches the whole stack area instead.
+  StackSearch stack_search = StackSearch::kRoi;
   // Ground sampling distance and frame rate of the input; every option given
   // in metres or km/h is converted with these.
   double gsd_m_per_px = 0.3;

@@ -109,7 +109,10 @@ void OptionSet::AddEnum(const std::string& key, E* value, const std::string& hel
     E parsed{};
     if (!FromString(text, &parsed)) {
       std::string list;
-      for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
+      for (const auto& c : choices) {
+        if (!list.empty()) list += '|';
+        list += c;
+      }
       throw Error(full + " = \"" + text + "\": expected one of " + list);
     }
     *value = parsed;
