@@ -1,6 +1,8 @@
 // Simulation benchmark (issue 3): frames per second of Simulator::Next at a
 // given size on one core (OpenCV threads off), per preset, with and without
-// JPEG compression, plus start-up time and peak memory. Run
+// JPEG compression, plus start-up time and peak memory. fps is wall-clock,
+// cpu_fps counts this process's CPU time only (the figure that does not
+// depend on other load on a shared machine). Run
 //   build/bin/simulation_bench [--size 1280x720] [--frames 200] [--preset all]
 // and for the memory check of long runs
 //   build/bin/simulation_bench --size 320x240 --frames 45000 --preset urban
@@ -8,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <ctime>
 #include <opencv2/core/utility.hpp>
 #include <string>
 #include <vector>
@@ -16,6 +19,14 @@
 #include "aerostack/util/timer.h"
 
 namespace {
+
+// CPU seconds of this process (all threads); with --threads 1 this is the
+// one-core cost, independent of other load on the machine.
+double CpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 double PeakRssMb() {
   rusage usage{};
@@ -50,8 +61,8 @@ int main(int argc, char** argv) {
   }
   std::printf("command: %s --size %s --frames %d --preset %s --threads %d --seed %d\n", argv[0],
               size.c_str(), frames, preset.c_str(), threads, seed);
-  std::printf("%-10s %-6s %9s %9s %10s %10s %10s\n", "preset", "jpeg", "init_s", "fps", "moving/fr",
-              "static/fr", "peak_MB");
+  std::printf("%-10s %-6s %9s %9s %9s %10s %10s %10s\n", "preset", "jpeg", "init_s", "fps",
+              "cpu_fps", "moving/fr", "static/fr", "peak_MB");
   for (const std::string& name : presets) {
     for (int jpeg : {90, 0}) {
       SimulationOptions o;
@@ -68,12 +79,13 @@ int main(int argc, char** argv) {
         SimulatedFrame f;
         long long moving = 0, standing = 0;
         Stopwatch run;
+        const double cpu0 = CpuSeconds();
         while (sim.Next(&f))
           for (const auto& obj : f.objects) ++(obj.moving ? moving : standing);
-        const double run_s = run.ElapsedMs() / 1000;
-        std::printf("%-10s %-6d %9.2f %9.1f %10.1f %10.1f %10.0f\n", name.c_str(), jpeg, init_s,
-                    frames / run_s, double(moving) / frames, double(standing) / frames,
-                    PeakRssMb());
+        const double run_s = run.ElapsedMs() / 1000, cpu_s = CpuSeconds() - cpu0;
+        std::printf("%-10s %-6d %9.2f %9.1f %9.1f %10.1f %10.1f %10.0f\n", name.c_str(), jpeg,
+                    init_s, frames / run_s, frames / cpu_s, double(moving) / frames,
+                    double(standing) / frames, PeakRssMb());
       } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 1;
