@@ -8,3 +8,5 @@ aerostack_add_test(NAME motion/motion_detector_test SOURCES motion_detector_test
   DEPS aerostack_motion)
 aerostack_add_test(NAME motion/motion_output_test SOURCES motion_output_test.cc
   DEPS aerostack_motion)
+aerostack_add_test(NAME motion/motion_acceptance_test SOURCES motion_acceptance_test.cc
+  DEPS aerostack_motion aerostack_simulation LABELS slow)

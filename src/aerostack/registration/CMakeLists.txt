@@ -9,3 +9,7 @@ aerostack_add_test(NAME registration/homography_estimator_test SOURCES homograph
   DEPS aerostack_registration)
 aerostack_add_test(NAME registration/track_manager_test SOURCES track_manager_test.cc
   DEPS aerostack_registration)
+aerostack_add_test(NAME registration/real_registration_test SOURCES real_registration_test.cc
+  DEPS aerostack_registration)
+aerostack_add_test(NAME registration/real_registration_slow_test
+  SOURCES real_registration_slow_test.cc DEPS aerostack_registration LABELS slow)

@@ -79,9 +79,31 @@ HomographyEstimate EstimateHomography(const RegistrationOptions& options,
   }
   Homography H;
   for (int i = 0; i < 9; ++i) H.val[i] = H_mat.at<double>(i / 3, i % 3);
-  if (!IsPlausibleHomography(options, H, image_size, &est.failure)) return est;
-  H = H * (1.0 / H(2, 2));
-
+  if (!IsPlausibleHomography(options, H, image_size, &est.failure)) {
+    // An ill-conditioned perspective part: fall back to the affine model
+    // (robust fit + refinement), which is what a near-nadir camera mostly
+    // needs, and accept it if it is plausible.
+    if (!options.affine_fallback) return est;
+    cv::Mat A;
+    cv::theRNG().state = static_cast<uint64_t>(options.seed) * 2654435761u + 1u;
+    try {
+      A = cv::estimateAffine2D(prev_mat, curr_mat, cv::noArray(), cv::RANSAC,
+                               options.ransac_threshold_px, options.ransac_iterations,
+                               options.ransac_confidence, 10);
+    } catch (const cv::Exception&) {
+      A.release();
+    }
+    if (A.empty() || A.type() != CV_64F) return est;
+    const Homography affine(A.at<double>(0, 0), A.at<double>(0, 1), A.at<double>(0, 2),
+                            A.at<double>(1, 0), A.at<double>(1, 1), A.at<double>(1, 2), 0, 0, 1);
+    std::string why;
+    if (!IsPlausibleHomography(options, affine, image_size, &why)) {
+      est.failure += "; affine fallback: " + why;
+      return est;
+    }
+    est.failure.clear();
+    H = affine;
+  }
   // Inliers of the final (refined) H, their residuals and spread.
   const double thr2 = options.ransac_threshold_px * options.ransac_threshold_px;
   std::vector<float> residuals;

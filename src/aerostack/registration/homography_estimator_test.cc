@@ -141,7 +141,7 @@ TEST(HomographyEstimatorTest, ImplausibleTransformsAreRejected) {
   const Homography stretch(1.15, 0, 0, 0, 1.0, 0, 0, 0, 1);  // s1/s2 - 1 = 0.15
   EXPECT_FALSE(IsPlausibleHomography(options, stretch, kImage, &why));
   EXPECT_NE(why.find("anisotropy"), std::string::npos);
-  const Homography tilt(1, 0, 0, 0, 1, 0, 1e-4, 0, 1);  // 1e-4 * 1280 = 0.128
+  const Homography tilt(1, 0, 0, 0, 1, 0, 2e-4, 0, 1);  // 2e-4 * 1280 = 0.256
   EXPECT_FALSE(IsPlausibleHomography(options, tilt, kImage, &why));
   EXPECT_NE(why.find("perspective"), std::string::npos);
   const Homography flip(-1, 0, 1280, 0, 1, 0, 0, 0, 1);

@@ -71,6 +71,8 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
            "largest per-frame anisotropy s1/s2 - 1 (shear) of the homography", Range{0.0, 10.0});
   set->Add("max_perspective", &max_perspective,
            "largest |h31| w + |h32| h of the homography (h33 = 1)", Range{0.0, 10.0});
+  set->Add("affine_fallback", &affine_fallback,
+           "use a robust affine fit when the homography is implausible");
   set->Add("threads", &threads, "worker threads, 0 = all cores", Range{0, 1024});
 }
 

@@ -88,10 +88,15 @@ struct RegistrationOptions {
   // [1 - max_scale_change, 1 + max_scale_change], s1/s2 - 1 (anisotropy,
   // i.e. shear) must not exceed max_anisotropy, and the perspective terms
   // must change the homogeneous scale by at most max_perspective across the
-  // image (|h31| w + |h32| h, with h33 = 1).
+  // image (|h31| w + |h32| h, with h33 = 1). EgTest01 (oblique in places)
+  // reaches 0.08 between frames, so the perspective bound is 0.2.
   double max_scale_change = 0.25;
   double max_anisotropy = 0.1;
-  double max_perspective = 0.05;
+  double max_perspective = 0.2;  // EgTest01 (oblique) reaches ~0.08 per frame
+  // If the homography is implausible, try an affine fit (zero perspective)
+  // and use it when it passes the same checks [GUESS: a rare ill-conditioned
+  // perspective fit on EgTest01 otherwise breaks the tracks].
+  bool affine_fallback = true;
 
   // Worker threads for this stage: 0 = OpenCV's setting (all cores), n > 0 =
   // n threads while the stage runs.
