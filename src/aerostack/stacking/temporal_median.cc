@@ -127,11 +127,12 @@ size_t IncrementalVector(const uint8_t* layers, int count, size_t n, size_t stri
   size_t t0 = 0;
   for (; t0 + kStep <= n; t0 += kStep) {
     U8x16 m[kVectors], pred[kVectors], inv_succ[kVectors];
-    I8x16 m_s[kVectors], lt[kVectors], gt[kVectors];
+    I8x16 m_s[kVectors];
+    U8x16 lt[kVectors], gt[kVectors];  // unsigned: counts up to 255 wrap, not overflow
     for (size_t j = 0; j < kVectors; ++j) {
       m[j] = Load(median + t0 + 16 * j);
       m_s[j] = reinterpret_cast<I8x16>(m[j] ^ flip);
-      lt[j] = gt[j] = I8x16{};
+      lt[j] = gt[j] = U8x16{};
       pred[j] = inv_succ[j] = U8x16{};
     }
     const uint8_t* layer = layers + t0;
@@ -141,15 +142,15 @@ size_t IncrementalVector(const uint8_t* layers, int count, size_t n, size_t stri
         const I8x16 x_s = reinterpret_cast<I8x16>(x ^ flip);
         const I8x16 below = x_s < m_s[j];  // -1 where x < m
         const I8x16 above = x_s > m_s[j];
-        lt[j] -= below;
-        gt[j] -= above;
+        lt[j] -= reinterpret_cast<U8x16>(below);
+        gt[j] -= reinterpret_cast<U8x16>(above);
         pred[j] = Max(pred[j], x & reinterpret_cast<U8x16>(below));
         inv_succ[j] = Max(inv_succ[j], ~x & reinterpret_cast<U8x16>(above));  // 255 - min{x > m}
       }
     }
     for (size_t j = 0; j < kVectors; ++j) {
-      const U8x16 lt_u = reinterpret_cast<U8x16>(lt[j]);
-      const U8x16 le_u = total - reinterpret_cast<U8x16>(gt[j]);
+      const U8x16 lt_u = lt[j];
+      const U8x16 le_u = total - gt[j];
       const U8x16 result = k < lt_u ? pred[j] : (k >= le_u ? ~inv_succ[j] : m[j]);
       Store(median + t0 + 16 * j, result);
     }
@@ -168,20 +169,22 @@ size_t BitwiseVector(const uint8_t* layers, int count, size_t n, size_t stride, 
     for (int b = 7; b >= 0; --b) {
       const uint8_t bit = static_cast<uint8_t>(1u << b);
       U8x16 cand[kBitVectors];
-      I8x16 cand_s[kBitVectors], below[kBitVectors];
+      I8x16 cand_s[kBitVectors];
+      U8x16 below[kBitVectors];
       for (size_t j = 0; j < kBitVectors; ++j) {
         cand[j] = prefix[j] | bit;
         cand_s[j] = reinterpret_cast<I8x16>(cand[j] ^ flip);
-        below[j] = I8x16{};
+        below[j] = U8x16{};
       }
       const uint8_t* layer = layers + t0;
       for (int l = 0; l < count; ++l, layer += stride) {
         for (size_t j = 0; j < kBitVectors; ++j) {
-          below[j] -= reinterpret_cast<I8x16>(Load(layer + 16 * j) ^ flip) < cand_s[j];
+          below[j] -= reinterpret_cast<U8x16>(reinterpret_cast<I8x16>(Load(layer + 16 * j) ^ flip) <
+                                              cand_s[j]);
         }
       }
       for (size_t j = 0; j < kBitVectors; ++j) {
-        prefix[j] = reinterpret_cast<U8x16>(below[j]) <= k ? cand[j] : prefix[j];
+        prefix[j] = below[j] <= k ? cand[j] : prefix[j];
       }
     }
     for (size_t j = 0; j < kBitVectors; ++j) Store(median + t0 + 16 * j, prefix[j]);
