@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 
+#include "aerostack/util/error.h"
 #include "aerostack/util/progress.h"
 #include "aerostack/util/stop_signal.h"
 #include "aerostack/util/timer.h"
@@ -66,6 +68,30 @@ RunSummary RunCells(const RunnerOptions& options, const std::vector<Cell>& cells
   summary.not_started = static_cast<int>(pending.size()) - summary.finished - summary.failed;
   summary.seconds = total_watch.ElapsedMs() / 1000.0;
   return summary;
+}
+
+ExperimentReport RunExperiment(const RunnerOptions& options, const Experiment& experiment,
+                               const CellFunction& run_cell) {
+  std::error_code ec;
+  std::filesystem::create_directories(experiment.output_dir, ec);
+  if (ec || !std::filesystem::is_directory(experiment.output_dir)) {
+    throw Error(experiment.source + ": cannot create output_dir " + experiment.output_dir +
+                (ec ? ": " + ec.message() : std::string()));
+  }
+  ExperimentReport report;
+  report.results_path = (std::filesystem::path(experiment.output_dir) / "results.csv").string();
+  ResultsStore store(report.results_path, experiment.AxisNames());
+  RunnerOptions run_options = options;
+  if (run_options.threads <= 0) run_options.threads = experiment.threads;
+  report.summary = RunCells(run_options, experiment.Cells(), run_cell, &store);
+  const std::vector<StoredRow> rows = store.Rows();
+  for (const PlotSpec& spec : experiment.plots) {
+    for (const PlotFigure& figure : FiguresFromRows(experiment, spec, rows)) {
+      report.plots.push_back(
+          WritePlot(figure, (std::filesystem::path(experiment.output_dir) / figure.name).string()));
+    }
+  }
+  return report;
 }
 
 }  // namespace aerostack

@@ -11,6 +11,7 @@
 
 #include "aerostack/evaluation/experiment.h"
 #include "aerostack/evaluation/metrics.h"
+#include "aerostack/evaluation/plot.h"
 #include "aerostack/evaluation/results_store.h"
 
 namespace aerostack {
@@ -37,5 +38,20 @@ struct RunSummary {
 // them, and starts no new cell.
 RunSummary RunCells(const RunnerOptions& options, const std::vector<Cell>& cells,
                     const CellFunction& run_cell, ResultsStore* store);
+
+struct ExperimentReport {
+  std::string results_path;  // <output_dir>/results.csv
+  RunSummary summary;
+  std::vector<PlotOutcome> plots;
+};
+
+// The whole sweep: creates output_dir, opens (or resumes) results.csv, runs
+// the missing cells (threads: options.threads, else experiment.threads, else
+// all cores) and draws every plot spec from all stored rows (after a stop
+// request too, so partial sweeps are plotted). Plot files are
+// <output_dir>/<figure name>.{dat,gp,png}. Throws aerostack::Error if the
+// output folder or results file cannot be used.
+ExperimentReport RunExperiment(const RunnerOptions& options, const Experiment& experiment,
+                               const CellFunction& run_cell);
 
 }  // namespace aerostack

@@ -332,6 +332,36 @@ TEST(ExperimentRunnerTest, StopRequestStartsNoNewCell) {
   EXPECT_EQ(ResultsStore(path, e.AxisNames()).Rows().size(), 5u);
 }
 
+TEST(ExperimentRunnerTest, RunExperimentWritesResultsAndPlotsAndResumes) {
+  const std::string dir = testing::MakeTempDir() + "/sweep";
+  const std::string text = std::string(kFig11b).replace(std::string(kFig11b).find("out/fig11b"),
+                                                        std::string("out/fig11b").size(), dir);
+  const Experiment e = ParseExperiment(text, "fig11b.toml");
+  int calls = 0;
+  std::mutex mutex;
+  const CellFunction fake = [&](const Cell& c) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++calls;
+    return FakeResult(c);
+  };
+  const ExperimentReport first = RunExperiment({.threads = 2, .progress = false}, e, fake);
+  EXPECT_EQ(first.summary.finished, 30);
+  EXPECT_EQ(calls, 30);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/results.csv"));
+  ASSERT_EQ(first.plots.size(), 3u);  // two sequences + pooled
+  for (const PlotOutcome& p : first.plots) {
+    EXPECT_TRUE(std::filesystem::exists(p.script_path));
+    if (FindGnuplot()) {
+      EXPECT_TRUE(p.png_written) << p.message;
+      EXPECT_GT(std::filesystem::file_size(p.png_path), 0u);
+    }
+  }
+  const ExperimentReport second = RunExperiment({.threads = 2, .progress = false}, e, fake);
+  EXPECT_EQ(second.summary.skipped, 30);
+  EXPECT_EQ(calls, 30);
+  EXPECT_EQ(second.plots.size(), 3u);
+}
+
 TEST(ResultsStoreTest, RefusesAFileOfAnotherGrid) {
   const std::string path = testing::MakeTempDir() + "/results.csv";
   { ResultsStore store(path, {"stacking.h_min"}); }
