@@ -137,8 +137,9 @@ World::World(const SimulationOptions& options, const SceneParams& scene, double 
   PlaceParked(rng);
   PlaceTraffic(rng);
   PlaceOccluders(rng);
-  // Let queues and light phases settle before the first frame.
-  const double dt = 1.0 / options.fps;
+  // Let queues and light phases settle for 30 s before the first frame, in
+  // coarse 0.2 s steps (cheap; the IDM is stable at this step).
+  const double dt = std::max(0.2, 1.0 / options.fps);
   const int warm_steps = static_cast<int>(30.0 / dt);
   for (int i = 0; i < warm_steps; ++i) Step(dt, (i + 1 - warm_steps) * dt);
 }
@@ -263,21 +264,21 @@ void World::PaintGround(Rng* rng) {
   // Low-frequency brightness variation and fine grain over everything.
   const int n = texture_.rows;
   const int coarse_n = std::max(2, n / 48);
-  cv::Mat coarse(coarse_n, coarse_n, CV_32FC1), smooth;
+  cv::Mat coarse(coarse_n, coarse_n, CV_8UC1), smooth;  // 128 + 7 x N(0, 1)
   for (int r = 0; r < coarse_n; ++r)
-    for (int c = 0; c < coarse_n; ++c) coarse.at<float>(r, c) = static_cast<float>(rng->Normal());
+    for (int c = 0; c < coarse_n; ++c) coarse.at<uint8_t>(r, c) = Grey(128 + 7.0 * rng->Normal());
   cv::resize(coarse, smooth, texture_.size(), 0, 0, cv::INTER_CUBIC);
   uint64_t state = rng->Bits() | 1;
   const double grain = scene_.ground_noise;
   for (int r = 0; r < n; ++r) {
     uint8_t* row = texture_.ptr<uint8_t>(r);
-    const float* low = smooth.ptr<float>(r);
+    const uint8_t* low = smooth.ptr<uint8_t>(r);
     for (int c = 0; c < n; ++c) {
       state ^= state << 13;
       state ^= state >> 7;
       state ^= state << 17;
       const double u = static_cast<double>(state >> 40) * 0x1.0p-24 - 0.5;  // [-0.5, 0.5)
-      row[c] = Grey(row[c] + 7.0 * low[c] + 2.0 * grain * u);
+      row[c] = Grey(row[c] + (low[c] - 128) + 2.0 * grain * u);
     }
   }
 }
@@ -409,11 +410,6 @@ void World::PaintRoads(Rng* rng) {
     std::vector<double> cross;
     for (const Road& c : roads_)
       if (c.horizontal != r.horizontal) cross.push_back(c.position);
-    auto near_junction = [&](double p, double margin) {
-      for (double c : cross)
-        if (std::abs(p - c) < margin) return true;
-      return false;
-    };
     // Segment [p0, p1] along the road at lateral offsets [a, b].
     auto mark = [&](double p0, double p1, double a, double b, uint8_t grey) {
       if (r.horizontal)
@@ -421,15 +417,21 @@ void World::PaintRoads(Rng* rng) {
       else
         paint.Rect(r.position + a, p0, r.position + b, p1, grey);
     };
-    const double step = 0.5;
-    for (double p = 0; p < S; p += step) {
-      if (near_junction(p, kStopLineM)) continue;
-      const double q = std::min(S, p + step);
-      mark(p, q, -0.3, -0.15, white);  // double centre line
-      mark(p, q, 0.15, 0.3, white);
-      mark(p, q, -kRoadHalfWidthM, -kRoadHalfWidthM + 0.15, white);  // edge lines
-      mark(p, q, kRoadHalfWidthM - 0.15, kRoadHalfWidthM, white);
-      if (std::fmod(p, 9.0) < 3.0) {  // lane dividers, 3 m dash / 6 m gap
+    // Stretches between junctions (markings stop kStopLineM before each).
+    std::vector<double> bounds{-kStopLineM};
+    for (double c : cross) bounds.push_back(c);
+    bounds.push_back(S + kStopLineM);
+    std::sort(bounds.begin(), bounds.end());
+    for (size_t i = 0; i + 1 < bounds.size(); ++i) {
+      const double p0 = std::max(0.0, bounds[i] + kStopLineM);
+      const double p1 = std::min(S, bounds[i + 1] - kStopLineM);
+      if (p1 <= p0) continue;
+      mark(p0, p1, -0.3, -0.15, white);  // double centre line
+      mark(p0, p1, 0.15, 0.3, white);
+      mark(p0, p1, -kRoadHalfWidthM, -kRoadHalfWidthM + 0.15, white);  // edge lines
+      mark(p0, p1, kRoadHalfWidthM - 0.15, kRoadHalfWidthM, white);
+      for (double p = p0; p < p1; p += 9.0) {  // lane dividers, 3 m dash / 6 m gap
+        const double q = std::min(p1, p + 3.0);
         mark(p, q, -kLaneWidthM - 0.07, -kLaneWidthM + 0.08, white);
         mark(p, q, kLaneWidthM - 0.07, kLaneWidthM + 0.08, white);
       }
