@@ -108,7 +108,7 @@ PlotOutcome WritePlot(const PlotFigure& figure, const std::string& base_path) {
   gp += "set grid\nset key outside right top box\nset datafile separator '\\t'\n";
   gp += "set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n";
   if (figure.categorical_x) gp += "set xtics rotate by -30\n";
-  if (figure.log_x && !figure.categorical_x) gp += "set logscale x\nset xtics nomirror\n";
+  if (figure.log_x && !figure.categorical_x) gp += "set logscale x\nset autoscale xfix\n";
   const char* styles[] = {"pt 7 lc rgb '#1f77b4'",  "pt 5 lc rgb '#d62728'",
                           "pt 9 lc rgb '#2ca02c'",  "pt 11 lc rgb '#9467bd'",
                           "pt 13 lc rgb '#ff7f0e'", "pt 4 lc rgb '#8c564b'"};
