@@ -143,6 +143,10 @@ struct SimulationOptions {
 };
 
 // Ground truth of one object in one frame plus the kinematics tests need.
+// gt.box is the axis-aligned box of the body pixels shown (shadow excluded,
+// pixels under occluders, later-drawn vehicles or outside the frame removed);
+// gt.visibility = visible_pixels / body_pixels, so truncation at the frame
+// border counts as hidden. Fully hidden vehicles are not listed.
 struct SimulatedObject {
   GtObject gt;  // frame, id, visible body box, consider, class, visibility
   double speed_kmh = 0;
