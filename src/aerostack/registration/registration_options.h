@@ -27,9 +27,10 @@ struct RegistrationOptions {
   // --- Corners (METHOD.md 2.1) ---
   // Number of live feature tracks kept per frame; new corners are detected
   // only to fill up to this count. The paper tracks ~20,000 at full
-  // resolution; 6,000 is the default because it keeps the whole motion stage
-  // within 25 ms per 1920x1080 frame on two cores (bench/motion_bench.cc)
-  // while a 10x20 px car still carries several features.
+  // resolution. 6,000 is a [GUESS] trade-off: KLT time grows linearly with
+  // the count (bench/motion_bench.cc prints the per-step times); the issue's
+  // 25 ms per 1920x1080 frame on two cores was not confirmed on the shared
+  // development machine.
   int max_features = 6000;
   // Minimum distance between corners and between a new corner and a live
   // track, px (METHOD.md: 4). Also the cell size of the detection grid.
