@@ -107,6 +107,7 @@ TEST(StackSimulationTest, StacksFollowVehiclesAndBlurTheTexturedRoad) {
   StackManager manager(StackingOptions{});
   SimulatedFrame frame;
   MotionFrame motion;
+  std::map<int, cv::Point2d> body_offsets;  // master id -> (along, across) at its start
   while (simulator.Next(&frame)) {
     motion = FromGroundTruth(frame);
     manager.Update(frame.image, motion);
@@ -118,6 +119,18 @@ TEST(StackSimulationTest, StacksFollowVehiclesAndBlurTheTexturedRoad) {
       boxes.push_back(d);
     }
     manager.InitializeFromDetections(boxes, motion);
+    // Each new master's offset in its vehicle's body frame (the box centre is
+    // within about a pixel of the body centre; the offset must stay fixed).
+    for (const MasterInfo& m : manager.masters()) {
+      if (body_offsets.count(m.id)) continue;
+      for (const SimulatedObject& o : frame.objects) {
+        if (o.gt.id != static_cast<int>(m.track_ids.front() / 100)) continue;
+        const BodyFrame b = Body(o);
+        const cv::Point2d d(std::cos(b.heading), std::sin(b.heading)), n(-d.y, d.x);
+        const cv::Point2d r = m.position - b.centre;
+        body_offsets[m.id] = {r.dot(d), r.dot(n)};
+      }
+    }
   }
   std::map<int, const SimulatedObject*> objects;
   for (const SimulatedObject& o : frame.objects) objects[o.gt.id] = &o;
@@ -142,9 +155,14 @@ TEST(StackSimulationTest, StacksFollowVehiclesAndBlurTheTexturedRoad) {
     for (int64_t t : m.track_ids) ASSERT_EQ(t / 100, id);
     ASSERT_TRUE(objects.count(id));
     const BodyFrame body = Body(*objects[id]);
-    // Started at the box centre (= body centre for an unoccluded body) and
-    // carried along by the rigid body points through the camera motion.
-    EXPECT_LT(cv::norm(m.position - body.centre), 1.0) << "vehicle " << id;
+    // Carried along by the rigid body points through the camera motion: the
+    // same place on the body as when it started.
+    ASSERT_TRUE(body_offsets.count(m.id));
+    const cv::Point2d d(std::cos(body.heading), std::sin(body.heading)), across(-d.y, d.x);
+    const cv::Point2d expected =
+        body.centre + body_offsets[m.id].x * d + body_offsets[m.id].y * across;
+    EXPECT_LT(cv::norm(m.position - expected), 0.2) << "vehicle " << id;
+    EXPECT_LT(cv::norm(m.position - body.centre), 1.5) << "vehicle " << id;
     EXPECT_LT(std::abs(WrapAngle(m.direction_rad - body.heading)), 0.02) << "vehicle " << id;
     const cv::Mat stacked = patch.image;
     // One layer of the current frame, sampled the same way.
