@@ -7,3 +7,5 @@ aerostack_add_test(NAME pipeline/pipeline_test SOURCES pipeline_test.cc
   DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation)
 aerostack_add_test(NAME pipeline/baseline_diff_test SOURCES baseline_diff_test.cc
   DEPS aerostack_pipeline)
+aerostack_add_test(NAME pipeline/fault_recovery_test SOURCES fault_recovery_test.cc
+  DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation LABELS slow)
