@@ -27,16 +27,16 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct Run {
+struct CommandOutput {
   int exit_code = -1;
   std::string out;  // stdout + stderr
 };
 
-Run Aerostack(const std::string& args) {
+CommandOutput Aerostack(const std::string& args) {
   const char* bin = std::getenv("AEROSTACK_BINARY");
   EXPECT_NE(bin, nullptr) << "AEROSTACK_BINARY not set (run through ctest)";
   const std::string cmd = std::string(bin) + " " + args + " 2>&1";
-  Run run;
+  CommandOutput run;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
   while (pipe != nullptr && std::fgets(buf.data(), buf.size(), pipe) != nullptr) run.out += buf.data();
@@ -46,7 +46,7 @@ Run Aerostack(const std::string& args) {
 }
 
 // One error line, exit code 1 (bad input), no internal error / crash.
-void ExpectCleanError(const Run& run, const std::string& fragment) {
+void ExpectCleanError(const CommandOutput& run, const std::string& fragment) {
   EXPECT_EQ(run.exit_code, 1) << run.out;
   EXPECT_THAT(run.out, HasSubstr("error: "));
   EXPECT_THAT(run.out, HasSubstr(fragment));
@@ -64,10 +64,10 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, HelpAndDefaults) {
-  const Run help = Aerostack("--help");
+  const CommandOutput help = Aerostack("--help");
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_THAT(help.out, HasSubstr("detect"));
-  const Run config = Aerostack("config --defaults");
+  const CommandOutput config = Aerostack("config --defaults");
   EXPECT_EQ(config.exit_code, 0);
   EXPECT_THAT(config.out, HasSubstr("[stacking]"));
   EXPECT_THAT(config.out, HasSubstr("h_min = 25"));
@@ -105,10 +105,10 @@ TEST_F(CliTest, MixedFolderSizesReportTheFileAndKeepFinishedFrames) {
     cv::imwrite(dir_ + "/f" + std::to_string(i) + ".png", cv::Mat(64, 80, CV_8UC1, cv::Scalar(90)));
   }
   cv::imwrite(dir_ + "/f4.png", cv::Mat(32, 32, CV_8UC1, cv::Scalar(90)));
-  const Run run = Aerostack("detect " + dir_ + " --out " + dir_ + "/out/d.csv");
+  const CommandOutput run = Aerostack("detect " + dir_ + " --out " + dir_ + "/out/d.csv");
   EXPECT_EQ(run.exit_code, 1) << run.out;  // out/ does not exist
   fs::create_directories(dir_ + "/out");
-  const Run run2 = Aerostack("detect " + dir_ + " --no-progress --out " + dir_ + "/out/d.csv");
+  const CommandOutput run2 = Aerostack("detect " + dir_ + " --no-progress --out " + dir_ + "/out/d.csv");
   ExpectCleanError(run2, "f4.png");
   EXPECT_TRUE(fs::exists(dir_ + "/out/d.csv")) << "finished frames must be kept";
 }
@@ -142,7 +142,7 @@ TEST_F(CliTest, TinyHugeOneFrameAndColourInputsRun) {
   for (int i = 0; i < 3; ++i) {
     cv::imwrite(dir_ + "/tiny/" + std::to_string(i) + ".png", cv::Mat(32, 32, CV_16UC3, cv::Scalar::all(3000 * i)));
   }
-  Run run = Aerostack("detect " + dir_ + "/tiny --no-progress --out " + dir_ + "/tiny.csv");
+  CommandOutput run = Aerostack("detect " + dir_ + "/tiny --no-progress --out " + dir_ + "/tiny.csv");
   EXPECT_EQ(run.exit_code, 0) << run.out;
   EXPECT_TRUE(fs::exists(dir_ + "/tiny.csv"));
   fs::create_directories(dir_ + "/one");
@@ -163,15 +163,15 @@ TEST_F(CliTest, TinyHugeOneFrameAndColourInputsRun) {
 }
 
 TEST_F(CliTest, SimulateDetectEvalRoundTrip) {
-  Run sim = Aerostack("simulate --preset calm --frames 40 --seed 2 --size 640x360 --out " + dir_ + "/sim");
+  CommandOutput sim = Aerostack("simulate --preset calm --frames 40 --seed 2 --size 640x360 --out " + dir_ + "/sim");
   ASSERT_EQ(sim.exit_code, 0) << sim.out;
-  Run det = Aerostack("detect " + dir_ + "/sim --no-progress --out " + dir_ + "/d.csv --json " + dir_ +
+  CommandOutput det = Aerostack("detect " + dir_ + "/sim --no-progress --out " + dir_ + "/d.csv --json " + dir_ +
                       "/d.jsonl");
   ASSERT_EQ(det.exit_code, 0) << det.out;
   EXPECT_THAT(det.out, HasSubstr("f-score"));  // ground truth found beside the frames
-  Run self = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/sim/gt_moving.txt");
+  CommandOutput self = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/sim/gt_moving.txt");
   EXPECT_EQ(self.exit_code, 0) << self.out;
-  Run eval = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/d.csv --json " +
+  CommandOutput eval = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/d.csv --json " +
                        dir_ + "/m.json");
   EXPECT_EQ(eval.exit_code, 0) << eval.out;
   std::ifstream json(dir_ + "/m.json");
@@ -184,7 +184,7 @@ TEST_F(CliTest, SimulateDetectEvalRoundTrip) {
 }
 
 TEST_F(CliTest, SigintKeepsEveryFinishedFrame) {
-  Run sim = Aerostack("simulate --preset urban --frames 120 --seed 3 --size 640x360 --out " + dir_ + "/sim");
+  CommandOutput sim = Aerostack("simulate --preset urban --frames 120 --seed 3 --size 640x360 --out " + dir_ + "/sim");
   ASSERT_EQ(sim.exit_code, 0) << sim.out;
   const char* bin = std::getenv("AEROSTACK_BINARY");
   ASSERT_NE(bin, nullptr);

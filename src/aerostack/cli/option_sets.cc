@@ -13,7 +13,6 @@ std::unique_ptr<OptionSet> Bind(O* options) {
 
 AllOptions::AllOptions() {
   sets_.push_back(Bind(&input));
-#ifdef AEROSTACK_WITH_PIPELINE_CLI
   sets_.push_back(Bind(&pipeline.pipeline));
   sets_.push_back(Bind(&pipeline.registration));
   sets_.push_back(Bind(&pipeline.motion));
@@ -22,7 +21,6 @@ AllOptions::AllOptions() {
   sets_.push_back(Bind(&pipeline.postprocess));
   sets_.push_back(Bind(&pipeline.stacking));
   sets_.push_back(Bind(&pipeline.baseline_diff));
-#endif
   sets_.push_back(Bind(&evaluation));
 }
 
@@ -34,9 +32,7 @@ std::vector<OptionSet*> AllOptions::Sets() {
 
 void AllOptions::Check() const {
   input.Check();
-#ifdef AEROSTACK_WITH_PIPELINE_CLI
   pipeline.Check();
-#endif
   evaluation.Check();
 }
 

@@ -8,9 +8,7 @@
 
 #include "aerostack/evaluation/metrics.h"
 #include "aerostack/io/frame_source.h"
-#ifdef AEROSTACK_WITH_PIPELINE_CLI
 #include "aerostack/pipeline/pipeline.h"
-#endif
 #include "aerostack/util/options.h"
 
 namespace aerostack::cli {
@@ -22,9 +20,7 @@ class AllOptions {
   AllOptions& operator=(const AllOptions&) = delete;
 
   FrameSourceOptions input;
-#ifdef AEROSTACK_WITH_PIPELINE_CLI
   PipelineConfig pipeline;
-#endif
   EvaluationOptions evaluation;
 
   // Option sets bound to the fields above (valid while *this lives).

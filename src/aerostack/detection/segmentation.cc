@@ -43,8 +43,8 @@ void SegmentationOptions::DescribeFields(OptionSet* set) {
                {ClosingShape::kCross, ClosingShape::kRect, ClosingShape::kEllipse});
   set->Add("closing_size_px", &closing_size_px,
            "size of the closing element in px (odd; 1 = no closing)", Range{1, 31});
-  set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance of the patches, m/px",
-           Range{0.01, 10.0});
+  // gsd_m_per_px is not a config key of its own: the pipeline sets it from
+  // pipeline.gsd_m_per_px so the GSD is given once.
   set->Add("min_area_m2", &min_area_m2, "minimum blob area, m^2", Range{0.0, 1e4});
   set->Add("min_short_side_m", &min_short_side_m, "minimum short side of a blob box, m",
            Range{0.0, 1e3});
@@ -59,6 +59,8 @@ void SegmentationOptions::DescribeFields(OptionSet* set) {
 
 void SegmentationOptions::Check() const {
   CheckFields(*this);
+  CheckOption(gsd_m_per_px > 0 && gsd_m_per_px < 100, "pipeline", "gsd_m_per_px", gsd_m_per_px,
+              "must be in (0, 100)");
   CheckOption(closing_size_px % 2 == 1, kSection, "closing_size_px", closing_size_px,
               "must be odd");
   CheckOption(min_long_side_m >= min_short_side_m, kSection, "min_long_side_m", min_long_side_m,

@@ -29,7 +29,8 @@ void DetectorOptions::DescribeFields(OptionSet* set) {
            Range{0.0, 1.0});
   set->Add("model_gsd_m_per_px", &model_gsd_m_per_px, "GSD the model was trained at, m/px",
            Range{0.001, 100.0});
-  set->Add("gsd_m_per_px", &gsd_m_per_px, "GSD of the input patches, m/px", Range{0.001, 100.0});
+  // gsd_m_per_px is not a config key of its own: the pipeline sets it from
+  // pipeline.gsd_m_per_px so the GSD is given once.
   set->Add("min_valid_fraction", &min_valid_fraction,
            "skip windows with less than this fraction of in-frame pixels", Range{0.0, 1.0});
   set->Add("use_cascade", &use_cascade, "constant soft cascade (early exit) while scoring");
@@ -61,6 +62,8 @@ std::vector<double> DetectorOptions::ParsedScales() const {
 
 void DetectorOptions::Check() const {
   CheckFields(*this);
+  CheckOption(gsd_m_per_px > 0 && gsd_m_per_px < 100, "pipeline", "gsd_m_per_px", gsd_m_per_px,
+              "must be in (0, 100)");
   ParsedScales();
 }
 

@@ -83,8 +83,8 @@ void StackingOptions::DescribeFields(OptionSet* set) {
            Range{0, 1000});
   set->Add("area_length_m", &area_length_m, "stack area length in m; > 0 overrides area_length_px",
            Range{0, 1000});
-  set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance for the m options, m/px",
-           Range{1e-3, 100});
+  // gsd_m_per_px is not a config key of its own: the pipeline sets it from
+  // pipeline.gsd_m_per_px so the GSD is given once.
   set->Add("k", &k, "k of the k-NN association of new motion vectors", Range{1, 50});
   set->Add("knn_radius_px", &knn_radius_px, "associated vectors farther away do not vote, px",
            Range{0.5, 1000});
@@ -118,6 +118,8 @@ void StackingOptions::DescribeFields(OptionSet* set) {
 
 void StackingOptions::Check() const {
   CheckFields(*this);
+  CheckOption(gsd_m_per_px > 0 && gsd_m_per_px < 100, "pipeline", "gsd_m_per_px", gsd_m_per_px,
+              "must be in (0, 100)");
   if (arrangement != StackArrangement::kAccumulation) {
     CheckOption(h_min < height, kSection, "h_min", h_min,
                 "must be below stacking.height: a circular buffer never holds more layers");

@@ -1,0 +1,186 @@
+// End-to-end speed, memory and accuracy of the pipeline (issue 8): per-stage
+// ms/frame, fps, peak RSS and f-score on simulated `urban` and `dense` clips
+// at 1280x720 and 1920x1080, median stacking, both methods, 1 thread and all
+// cores, plus the frame-differencing baseline -- all on identical frames in
+// the same run. Each configuration runs in its own child process so its peak
+// RSS is its own. Input is an MJPEG video (decoded on the read-ahead thread),
+// as a user's file would be.
+//
+//   build/bench/pipeline_bench [--frames 150] [--sizes 1280x720,1920x1080]
+//                              [--presets urban,dense] [--cache DIR]
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/pipeline/runner.h"
+#include "aerostack/simulation/sequence_writer.h"
+
+namespace fs = std::filesystem;
+using namespace aerostack;
+
+namespace {
+
+struct Config {
+  DetectionMethod method;
+  StackingMode stacking;
+  int threads;  // 0 = all cores
+};
+
+struct Row {
+  double fps = 0, peak_rss_mb = 0, f_score = 0, precision = 0, recall = 0;
+  double read_wait_ms = 0;
+  std::vector<std::pair<std::string, double>> stage_ms;  // per frame
+};
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
+  return out;
+}
+
+// Runs one configuration in this (child) process and writes a Row as text.
+std::string RunOne(const Config& c, const std::string& video, const std::string& gt_path) {
+  PipelineConfig config;
+  config.pipeline.method = c.method;
+  config.pipeline.stacking = c.stacking;
+  config.pipeline.threads = c.threads;
+  auto source = FrameSource::Open(video);
+  RunOutputs outputs;
+  outputs.progress = false;
+  const PipelineRunSummary run = RunPipeline(config, source.get(), outputs);
+  const GroundTruth gt = ReadGroundTruth(gt_path);
+  const EvaluationResult r = EvaluateSequence(EvaluationOptions{}, gt, run.frames_out).result;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::string text = fmt::format("{} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
+                                 r.f_score, r.precision, r.recall, run.read_ms / run.frames);
+  for (const auto& [stage, ms] : run.stage_ms.totals()) {
+    std::string name = stage;
+    for (char& ch : name)
+      if (ch == ' ') ch = '_';
+    text += fmt::format("{} {}\n", name, ms / run.frames);
+  }
+  return text;
+}
+
+Row RunInChild(const Config& c, const std::string& video, const std::string& gt) {
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    std::string text;
+    try {
+      text = RunOne(c, video, gt);
+    } catch (const std::exception& e) {
+      text = std::string("error ") + e.what() + "\n";
+    }
+    (void)!write(fds[1], text.data(), text.size());
+    close(fds[1]);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof(buf))) > 0;) text.append(buf, n);
+  close(fds[0]);
+  waitpid(pid, nullptr, 0);
+  if (text.rfind("error", 0) == 0 || text.empty()) throw std::runtime_error("child: " + text);
+  Row row;
+  std::istringstream in(text);
+  in >> row.fps >> row.peak_rss_mb >> row.f_score >> row.precision >> row.recall >> row.read_wait_ms;
+  for (std::string name; in >> name;) {
+    double ms = 0;
+    in >> ms;
+    row.stage_ms.emplace_back(name, ms);
+  }
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"aerostack end-to-end pipeline benchmark"};
+  int frames = 150;
+  std::string sizes = "1280x720,1920x1080", presets = "urban,dense";
+  std::string methods = "segmentation,detector";
+  std::string cache = (fs::temp_directory_path() / "aerostack_bench_cache").string();
+  bool no_baseline = false;
+  app.add_option("--frames", frames, "frames per clip")->capture_default_str();
+  app.add_option("--sizes", sizes, "comma-separated WIDTHxHEIGHT")->capture_default_str();
+  app.add_option("--presets", presets, "comma-separated simulator presets")->capture_default_str();
+  app.add_option("--methods", methods, "segmentation,detector")->capture_default_str();
+  app.add_option("--cache", cache, "folder for the simulated clips")->capture_default_str();
+  app.add_flag("--no-baseline", no_baseline, "skip the baseline-diff rows");
+  CLI11_PARSE(app, argc, argv);
+
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  std::printf("# aerostack pipeline benchmark: %d frames per clip, %d cores\n", frames, cores);
+  std::printf("# command: pipeline_bench --frames %d --sizes %s --presets %s --methods %s\n", frames,
+              sizes.c_str(), presets.c_str(), methods.c_str());
+  std::printf("| size | preset | method | stacking | threads | fps | ms/frame by stage | read wait | peak RSS MB | P | R | f |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& size : Split(sizes)) {
+    int w = 0, h = 0;
+    if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2) {
+      std::fprintf(stderr, "bad size %s\n", size.c_str());
+      return 2;
+    }
+    for (const auto& preset : Split(presets)) {
+      const fs::path dir = fs::path(cache) / fmt::format("{}_{}x{}_{}", preset, w, h, frames);
+      const std::string video = (dir / "clip.avi").string();
+      const std::string gt = (dir / "gt_moving.txt").string();
+      if (!fs::exists(video) || !fs::exists(gt)) {
+        SimulationOptions sim;
+        sim.preset = preset;
+        sim.width = w;
+        sim.height = h;
+        sim.frames = frames;
+        sim.seed = 1;
+        SimulationWriteOptions write;
+        write.write_frames = false;
+        write.video_path = video;
+        write.progress = false;
+        fs::create_directories(dir);
+        WriteSimulation(sim, dir.string(), write);
+      }
+      std::vector<Config> configs;
+      for (const auto& m : Split(methods)) {
+        DetectionMethod method;
+        if (!FromString(m, &method)) {
+          std::fprintf(stderr, "bad method %s\n", m.c_str());
+          return 2;
+        }
+        configs.push_back({method, StackingMode::kMedian, 1});
+        configs.push_back({method, StackingMode::kMedian, 0});
+        configs.push_back({method, StackingMode::kOff, 0});
+      }
+      if (!no_baseline) configs.push_back({DetectionMethod::kBaselineDiff, StackingMode::kOff, 0});
+      for (const auto& c : configs) {
+        const Row row = RunInChild(c, video, gt);
+        std::string stages;
+        for (const auto& [name, ms] : row.stage_ms) stages += fmt::format("{} {:.1f}; ", name, ms);
+        std::printf("| %dx%d | %s | %s | %s | %s | %.1f | %s | %.1f | %.0f | %.3f | %.3f | %.3f |\n", w,
+                    h, preset.c_str(), std::string(ToString(c.method)).c_str(),
+                    std::string(ToString(c.stacking)).c_str(),
+                    c.threads == 0 ? fmt::format("all ({})", cores).c_str() : "1", row.fps,
+                    stages.c_str(), row.read_wait_ms, row.peak_rss_mb, row.precision, row.recall,
+                    row.f_score);
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}
