@@ -63,6 +63,23 @@ MotionDetector::MotionDetector(const RegistrationOptions& registration, const Mo
 
 void MotionDetector::Reset() { tracks_.Reset(); }
 
+bool ResidualVelocityConsistent(const cv::Point2d& start, const cv::Point2d& mid,
+                                const cv::Point2d& now, int n, int h, double tolerance) {
+  AEROSTACK_CHECK(0 < h && h < n);
+  const cv::Point2d v = (now - start) * (1.0 / n);
+  const cv::Point2d d = (now - mid) * (1.0 / h) - (mid - start) * (1.0 / (n - h));
+  return d.x * d.x + d.y * d.y <= tolerance * tolerance * (v.x * v.x + v.y * v.y);
+}
+
+bool MotionDetector::Consistent(int track, int n, const cv::Point2d& now,
+                                const cv::Point2d& start) const {
+  const double tolerance = options_.max_velocity_inconsistency;
+  if (tolerance <= 0 || n < 4) return true;
+  const int h = n / 2;  // the newer part covers frames t-h..t
+  const cv::Point2d mid = Apply(tracks_.H_curr_from(h), cv::Point2d(tracks_.position(track, h)));
+  return ResidualVelocityConsistent(start, mid, now, n, h, tolerance);
+}
+
 void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
   AEROSTACK_CHECK(out != nullptr);
   Stopwatch total;
@@ -93,7 +110,8 @@ void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
             Apply(tracks_.H_curr_from(n), cv::Point2d(tracks_.position(i, n)));
         const cv::Point2d v = (p - mapped) * (1.0 / n);
         const double speed2 = v.x * v.x + v.y * v.y;
-        if (std::isfinite(speed2) && speed2 >= min2 && speed2 <= max2) {
+        if (std::isfinite(speed2) && speed2 >= min2 && speed2 <= max2 &&
+            Consistent(i, n, p, mapped)) {
           MotionVector& mv = out->vectors.emplace_back();
           mv.track_id = tracks_.id(i);
           mv.position = p;

@@ -38,6 +38,14 @@ struct MotionTimings {
   double total_ms = 0;
 };
 
+// Residual positions of one track in the current frame: `start` n frames
+// back, `mid` h frames back (0 < h < n) and `now`. True iff the velocity of
+// the newer part, (now - mid) / h, and of the older part,
+// (mid - start) / (n - h), differ by at most tolerance times the speed
+// |now - start| / n (motion.max_velocity_inconsistency).
+bool ResidualVelocityConsistent(const cv::Point2d& start, const cv::Point2d& mid,
+                                const cv::Point2d& now, int n, int h, double tolerance);
+
 class MotionDetector {
  public:
   // Throws aerostack::Error for invalid options, a non-positive or
@@ -62,6 +70,10 @@ class MotionDetector {
 
  private:
   void BuildClusters(cv::Size image_size, MotionFrame* out);
+  // Velocity consistency (motion.max_velocity_inconsistency) of track
+  // `track` whose residual over n frames runs from `start` (its position n
+  // frames back mapped to the current frame) to `now`.
+  bool Consistent(int track, int n, const cv::Point2d& now, const cv::Point2d& start) const;
 
   MotionOptions options_;
   TrackManager tracks_;

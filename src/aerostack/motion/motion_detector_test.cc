@@ -110,6 +110,23 @@ TEST(MotionDetectorTest, UnregisteredFrameHasNoMotion) {
   EXPECT_TRUE(out.vectors.empty());  // tracks are too young
 }
 
+TEST(MotionDetectorTest, VelocityConsistencyComparesTheTwoParts) {
+  // Steady 0.3 px/frame over n = 10 frames (h = 5): both parts agree.
+  const cv::Point2d start(100, 50), steady_mid(101.5, 50), now(103, 50);
+  EXPECT_TRUE(ResidualVelocityConsistent(start, steady_mid, now, 10, 5, 0.01));
+  // A feature that stood still and then slid 3 px in 5 frames: older part 0,
+  // newer part 0.6 px/frame, speed 0.3 -> difference = 2 x the speed.
+  const cv::Point2d still_mid = start;
+  EXPECT_FALSE(ResidualVelocityConsistent(start, still_mid, now, 10, 5, 1.9));
+  EXPECT_TRUE(ResidualVelocityConsistent(start, still_mid, now, 10, 5, 2.1));
+  // Unequal parts (n = 9, h = 4): older 5 px / 5 frames = (1, 0), newer
+  // 4 px / 4 frames = (0, 1); difference sqrt(2), speed |(5, 4)| / 9.
+  const cv::Point2d a(0, 0), mid(5, 0), b(5, 4);
+  const double ratio = std::sqrt(2.0) / (std::hypot(5.0, 4.0) / 9.0);
+  EXPECT_FALSE(ResidualVelocityConsistent(a, mid, b, 9, 4, ratio * 0.99));
+  EXPECT_TRUE(ResidualVelocityConsistent(a, mid, b, 9, 4, ratio * 1.01));
+}
+
 TEST(MotionDetectorTest, BadArgumentsThrowErrors) {
   RegistrationOptions reg;
   MotionOptions motion;

@@ -15,6 +15,10 @@ void MotionOptions::DescribeFields(OptionSet* set) {
   set->Add("residual_frames", &residual_frames,
            "frames over which the residual velocity is measured (< registration.history_frames)",
            Range{1, 1000});
+  set->Add("max_velocity_inconsistency", &max_velocity_inconsistency,
+           "largest difference of the residual velocities over the older and newer half of the "
+           "baseline, as a fraction of the residual speed (0 = off)",
+           Range{0.0, 100.0});
   set->Add("cluster_distance_m", &cluster_distance_m, "single-linkage position threshold, m",
            Range{0.0, 1000.0});
   set->Add("cluster_speed_kmh", &cluster_speed_kmh,

@@ -30,6 +30,16 @@ struct MotionOptions {
   // tracking noise so that 0.2 px/frame stays well above it [GUESS]. Must be
   // below registration.history_frames.
   int residual_frames = 10;
+  // Velocity consistency: with a residual baseline of n >= 4 frames, the
+  // residual velocities over its older and its newer half must differ by at
+  // most this fraction of the residual speed (0 disables the check). A
+  // vehicle moves steadily over 0.4 s; features that slide along an edge
+  // (aperture problem) or drift with the tracking error mostly do not.
+  // 1.0 [GUESS, measured on the simulator, 150 frames 1280x720]: spurious
+  // clusters per frame 2.59 -> 1.04 (urban), 2.90 -> 1.05 (parked) for a
+  // recall (>= 10 km/h) of 0.952 -> 0.949 and 0.915 -> 0.892; 0.5 removes
+  // more spurious clusters (0.53, 0.55) but costs recall (0.935, 0.816).
+  double max_velocity_inconsistency = 1.0;
 
   // Single linkage (METHOD.md 3): vectors i and j are linked iff
   // |p_i - p_j| <= cluster_distance_m / g and
