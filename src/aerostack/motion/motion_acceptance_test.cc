@@ -2,11 +2,17 @@
 // (image-corner error of the estimated against the exact homography), motion
 // cluster recall for moving vehicles (>= 10 km/h, visibility >= 0.5, moving
 // for >= 5 frames), spurious clusters per frame, split / merge rates and
-// recall by speed band on `urban` and `parked` (1280x720, 400 frames).
-// Asserted: no frame unregistered and the figures are finite and in range;
-// the issue's numeric targets (corner error median < 0.05 px, p99 < 0.3 px,
-// recall >= 0.97, spurious < 0.2/frame) are printed with the figures for
-// comparison, not asserted: the current defaults do not reach all of them.
+// recall by speed band on `urban` and `parked` (1280x720, 150 frames, so the
+// test stays under ~60 s in Release; the issue asks for 400 frames, which
+// motion_bench-style runs of ScoreSimulation can do).
+// Asserted: no frame unregistered, the figures are finite and in range, and
+// regression bounds a margin away from the figures measured with the
+// current defaults (urban / parked: recall 0.949 / 0.892, spurious 1.04 /
+// 1.05 per frame, corner error median 0.078 / 0.069 px, p99 0.43 / 0.28 px;
+// parked p99 meets the 0.3 px target, but without a margin).
+// The issue's numeric targets (corner error median < 0.05 px, p99 < 0.3 px,
+// recall >= 0.97, spurious < 0.2/frame) are printed as "met" / "NOT met";
+// the current defaults do not reach them, so they are not asserted.
 #include "aerostack/motion/motion_acceptance.h"
 
 #include <gtest/gtest.h>
@@ -19,39 +25,52 @@ namespace {
 using testing::MotionScore;
 using testing::ScoreSimulation;
 
+constexpr int kFrames = 150;
+
+// Regression bounds (not the issue's targets), see the header comment.
+struct Bounds {
+  double min_recall10;
+  double max_spurious_per_frame;
+  double max_corner_median_px;
+  double max_corner_p99_px;
+};
+
 SimulationOptions Preset(const std::string& name) {
   SimulationOptions o;
   o.preset = name;
   o.width = 1280;
   o.height = 720;
-  o.frames = 400;
+  o.frames = kFrames;
   o.seed = 1;
   return o;
 }
 
-void Check(const MotionScore& s) {
+void Check(const MotionScore& s, const Bounds& b) {
   std::printf(
       "targets: corner error median < 0.05 px (%s), p99 < 0.3 px (%s), recall >= 0.97 (%s), "
       "spurious < 0.2/frame (%s)\n",
       s.Percentile(0.5) < 0.05 ? "met" : "NOT met", s.Percentile(0.99) < 0.3 ? "met" : "NOT met",
       s.Recall10() >= 0.97 ? "met" : "NOT met", s.SpuriousPerFrame() < 0.2 ? "met" : "NOT met");
-  EXPECT_EQ(s.frames, 400);
+  EXPECT_EQ(s.frames, kFrames);
   EXPECT_EQ(s.unregistered, 0);
   EXPECT_TRUE(std::isfinite(s.Percentile(1.0)));
   EXPECT_GT(s.eligible10, 100);
-  EXPECT_GT(s.Recall10(), 0.0);
+  EXPECT_GE(s.Recall10(), b.min_recall10);
+  EXPECT_LT(s.SpuriousPerFrame(), b.max_spurious_per_frame);
+  EXPECT_LT(s.Percentile(0.5), b.max_corner_median_px);
+  EXPECT_LT(s.Percentile(0.99), b.max_corner_p99_px);
 }
 
 TEST(MotionAcceptanceTest, Urban) {
   const MotionScore s = ScoreSimulation(Preset("urban"), RegistrationOptions{}, MotionOptions{});
   s.Print("urban 1280x720");
-  Check(s);
+  Check(s, {0.93, 1.4, 0.1, 0.6});
 }
 
 TEST(MotionAcceptanceTest, Parked) {
   const MotionScore s = ScoreSimulation(Preset("parked"), RegistrationOptions{}, MotionOptions{});
   s.Print("parked 1280x720");
-  Check(s);
+  Check(s, {0.87, 1.4, 0.1, 0.5});
 }
 
 }  // namespace
