@@ -68,7 +68,7 @@ SimulationOptions SimOptions(const Settings& s) {
 // Simulator frames as a FrameSource; samples RSS every `every` frames.
 class SimulatorSource : public FrameSource {
  public:
-  SimulatorSource(const Settings& s) : sim_(SimOptions(s)), settings_(s) {}
+  explicit SimulatorSource(const Settings& s) : sim_(SimOptions(s)), settings_(s) {}
   bool Read(cv::Mat* gray) override {
     if (!sim_.Next(&frame_)) return false;
     frame_.image.copyTo(*gray);
