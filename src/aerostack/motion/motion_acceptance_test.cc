@@ -3,8 +3,8 @@
 // cluster recall for moving vehicles (>= 10 km/h, visibility >= 0.5, moving
 // for >= 5 frames), spurious clusters per frame, split / merge rates and
 // recall by speed band on `urban` and `parked` (1280x720, 150 frames, so the
-// test stays under ~60 s in Release; the issue asks for 400 frames, which
-// motion_bench-style runs of ScoreSimulation can do).
+// test stays under ~60 s in Release; the issue asks for 400 frames:
+// ScoreSimulation in motion_acceptance.h scores any length).
 // Asserted: no frame unregistered, the figures are finite and in range, and
 // regression bounds a margin away from the figures measured with the
 // current defaults (urban / parked: recall 0.949 / 0.892, spurious 1.04 /

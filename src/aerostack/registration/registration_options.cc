@@ -48,6 +48,12 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
   set->Add("lk_min_eigen", &lk_min_eigen, "KLT minimum eigenvalue (OpenCV units)", Range{0.0, 1.0});
   set->Add("max_fb_error_px", &max_fb_error_px, "forward-backward error limit, px",
            Range{1e-3, 100.0});
+  set->Add("fb_check_subsample", &fb_check_subsample,
+           "backward KLT check: 1 = all tracks, k > 1 = motion candidates + every k-th track",
+           Range{1, 1000});
+  set->Add("fb_candidate_residual_px", &fb_candidate_residual_px,
+           "residual against the chained homography that makes a track a motion candidate, px",
+           Range{0.0, 1000.0});
   set->Add("predict_motion", &predict_motion,
            "start KLT at the position predicted by the previous homography");
   set->Add("history_frames", &history_frames,

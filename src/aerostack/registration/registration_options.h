@@ -63,6 +63,18 @@ struct RegistrationOptions {
   double lk_min_eigen = 1e-4;
   // Forward-backward error limit, px (METHOD.md: 0.5).
   double max_fb_error_px = 0.5;
+  // Which tracks get the backward KLT check. 1: all (METHOD.md). k > 1: the
+  // tracks that could become motion vectors (not a homography inlier, or a
+  // residual against the chained homography of at least
+  // fb_candidate_residual_px over 1, 5 or all kept frames) plus every k-th
+  // other track, so that bad static tracks are still weeded out over k
+  // frames; the homography is then fitted on the forward tracks (RANSAC
+  // removes the outliers). The backward pass costs as much as the forward
+  // one, so 4 saves most of it [GUESS].
+  int fb_check_subsample = 4;
+  // 0.5 px is half of the smallest residual of a 5 km/h (0.2 px/frame)
+  // vehicle over the motion stage's 5-frame minimum track [GUESS].
+  double fb_candidate_residual_px = 0.5;
   // Predict each track's position with the previous frame's homography
   // (constant camera motion) as the LK start [GUESS: helps low frame rates].
   bool predict_motion = true;

@@ -87,34 +87,91 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
                              win, options_.lk_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
                              options_.lk_min_eigen);
     timings_.lk_forward_ms = watch.ElapsedMs();
+    // Forward survivors (converged, inside the image) give the homography;
+    // RANSAC copes with the few bad tracks the backward check would remove.
     watch.Restart();
-    back_pts_ = prev_pts_;
-    cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, fwd_pts_, back_pts_, back_status_, cv::noArray(),
-                             win, options_.lk_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
-                             options_.lk_min_eigen);
-    timings_.lk_backward_ms = watch.ElapsedMs();
-
-    watch.Restart();
-    const float max_fb2 = static_cast<float>(options_.max_fb_error_px * options_.max_fb_error_px);
     const float max_x = static_cast<float>(size_.width - 1);
     const float max_y = static_cast<float>(size_.height - 1);
     good_index_.clear();
     good_prev_.clear();
     good_curr_.clear();
     for (int i = 0; i < n; ++i) {
-      if (!fwd_status_[i] || !back_status_[i]) continue;
+      if (!fwd_status_[i]) continue;
       const cv::Point2f& p = fwd_pts_[i];
       if (!(p.x >= 0.f && p.y >= 0.f && p.x <= max_x && p.y <= max_y)) continue;
-      const cv::Point2f d = back_pts_[i] - prev_pts_[i];
-      if (!(d.x * d.x + d.y * d.y <= max_fb2)) continue;
       good_index_.push_back(i);
       good_prev_.push_back(prev_pts_[i]);
       good_curr_.push_back(p);
     }
-    result.tracked = static_cast<int>(good_index_.size());
     const HomographyEstimate est =
         EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
     timings_.homography_ms = watch.ElapsedMs();
+
+    // Backward check (t -> t-1) on every track, or with
+    // fb_check_subsample = k > 1 only on the tracks that could become motion
+    // vectors (residual against the chained homography at least
+    // fb_candidate_residual_px over 1, 5 or all kept frames, or not an
+    // inlier) plus every k-th other track.
+    watch.Restart();
+    const int m0 = static_cast<int>(good_index_.size());
+    good_inlier_.resize(m0, 0);
+    check_.assign(m0, 1);
+    if (est.success && options_.fb_check_subsample > 1) {
+      const int k_sub = options_.fb_check_subsample;
+      const double r2 = options_.fb_candidate_residual_px * options_.fb_candidate_residual_px;
+      const int depth_max = std::min(chain_depth_ + 1, hist_len_ - 1);
+      for (int j = 0; j < m0; ++j) {
+        const int i = good_index_[j];
+        if (!good_inlier_[j] || (ids_[i] + frame_count_) % k_sub == 0) continue;
+        const cv::Point2d now(good_curr_[j]);
+        bool candidate = false;
+        for (int depth : {1, 5, depth_max}) {
+          depth = std::min({depth, lengths_[i] + 1, depth_max});
+          if (depth < 1) continue;
+          const Homography H = est.H_curr_from_prev * chain_[depth - 1];
+          const cv::Point2d d = now - Apply(H, cv::Point2d(position(i, depth - 1)));
+          if (!(d.x * d.x + d.y * d.y < r2)) candidate = true;
+        }
+        check_[j] = candidate;
+      }
+    }
+    check_prev_.clear();
+    check_curr_.clear();
+    for (int j = 0; j < m0; ++j) {
+      if (!check_[j]) continue;
+      check_prev_.push_back(good_prev_[j]);
+      check_curr_.push_back(good_curr_[j]);
+    }
+    back_pts_ = check_prev_;
+    if (!check_curr_.empty()) {
+      cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, check_curr_, back_pts_, back_status_,
+                               cv::noArray(), win, options_.lk_levels, criteria,
+                               cv::OPTFLOW_USE_INITIAL_FLOW, options_.lk_min_eigen);
+    }
+    timings_.lk_backward_ms = watch.ElapsedMs();
+    timings_.backward_checked = static_cast<int>(check_curr_.size());
+
+    // Drop the tracks that fail the forward-backward check.
+    watch.Restart();
+    const float max_fb2 = static_cast<float>(options_.max_fb_error_px * options_.max_fb_error_px);
+    int kept = 0;
+    for (int j = 0, c = 0; j < m0; ++j) {
+      if (check_[j]) {
+        const cv::Point2f d = back_pts_[c] - check_prev_[c];
+        const bool ok = back_status_[c] && d.x * d.x + d.y * d.y <= max_fb2;
+        ++c;
+        if (!ok) continue;
+      }
+      good_index_[kept] = good_index_[j];
+      good_curr_[kept] = good_curr_[j];
+      good_inlier_[kept] = good_inlier_[j];
+      ++kept;
+    }
+    good_index_.resize(kept);
+    good_curr_.resize(kept);
+    good_inlier_.resize(kept);
+    result.tracked = kept;
+    timings_.bookkeeping_ms = watch.ElapsedMs();
 
     watch.Restart();
     if (est.success) {
@@ -155,7 +212,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       result.tracked = est.correspondences;
       DropAllTracks();
     }
-    timings_.bookkeeping_ms = watch.ElapsedMs();
+    timings_.bookkeeping_ms += watch.ElapsedMs();
   }
   if (!result.registered && has_prev_) DropAllTracks();
 

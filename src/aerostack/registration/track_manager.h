@@ -39,6 +39,7 @@ struct RegistrationTimings {
   CornerTimings corners;
   double bookkeeping_ms = 0;
   double total_ms = 0;
+  int backward_checked = 0;  // tracks given the backward KLT check
 };
 
 struct RegistrationResult {
@@ -106,7 +107,8 @@ class TrackManager {
   std::vector<cv::Point2f> curr_;  // current positions (== position(i, 0))
   // Per-frame scratch kept across frames.
   std::vector<cv::Point2f> prev_pts_, fwd_pts_, back_pts_, good_prev_, good_curr_;
-  std::vector<uchar> fwd_status_, back_status_, good_inlier_;
+  std::vector<uchar> fwd_status_, back_status_, good_inlier_, check_;
+  std::vector<cv::Point2f> check_prev_, check_curr_;
   std::vector<int> good_index_;
   std::vector<int64_t> ids_next_;
   std::vector<int> lengths_next_;
