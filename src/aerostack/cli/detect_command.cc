@@ -57,11 +57,12 @@ CommandRun SetUp(CLI::App* sub) {
     if (f->first_frame) options.input.first_frame = *f->first_frame;
     if (f->max_frames) options.input.max_frames = *f->max_frames;
     options.input.Check();
+    auto source = FrameSource::Open(f->input, options.input);
+    LogInfo("input: {}", source->Describe());
     if (f->out.empty() && f->json.empty() && f->video.empty()) {
       LogWarning("no --out, --json or --video given: detections are only counted");
     }
-    auto source = FrameSource::Open(f->input, options.input);
-    LogInfo("input: {}", source->Describe());
+
     if (options.input.fps <= 0 && !f->pipeline.fps && source->fps() > 0) {
       options.pipeline.pipeline.fps = source->fps();
     }
