@@ -20,10 +20,12 @@
 //
 // Usage: motion_bench [--frames 40] [--warmup 5] [--features N]
 //                     [--sizes 1280x720,1920x1080] [--window 11] [--levels 3]
+//                     [--fb-subsample 4] [--threads 1,0] [--baseline 1]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -124,7 +126,7 @@ void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOption
   MotionDetector detector(options, MotionOptions{}, kGsd, kFps);
   Means means;
   std::vector<double> errors;
-  int unregistered = 0, vectors = 0, tracked = 0;
+  int unregistered = 0, vectors = 0, tracked = 0, checked = 0;
   int found[3] = {0, 0, 0}, total[3] = {0, 0, 0};
   MotionFrame out;
   for (size_t t = 0; t < frames.size(); ++t) {
@@ -172,16 +174,18 @@ void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOption
     means.Add("TOTAL", tm.total_ms);
     vectors += static_cast<int>(out.vectors.size());
     tracked += out.tracked_features;
+    checked += r.backward_checked;
   }
   char label[64];
   std::snprintf(label, sizeof(label), "aerostack (%d thread%s)", cv::getNumThreads(),
                 cv::getNumThreads() == 1 ? "" : "s");
   means.Print(label);
   std::printf(
-      "    tracked %.0f/frame, motion vectors %.0f/frame, H corner error median %.4f p99 %.4f "
-      "px, unregistered %d\n",
-      tracked / std::max(1.0, means.n), vectors / std::max(1.0, means.n), Percentile(errors, 0.5),
-      Percentile(errors, 0.99), unregistered);
+      "    tracked %.0f/frame, backward-checked %.0f/frame, motion vectors %.0f/frame, H corner "
+      "error median %.4f p99 %.4f px, unregistered %d\n",
+      tracked / std::max(1.0, means.n), checked / std::max(1.0, means.n),
+      vectors / std::max(1.0, means.n), Percentile(errors, 0.5), Percentile(errors, 0.99),
+      unregistered);
   std::printf(
       "    car recall (cluster >= 3 vectors in box): 5-15 km/h %d/%d, 15-30 %d/%d, 30-60 %d/%d\n",
       found[0], total[0], found[1], total[1], found[2], total[2]);
@@ -240,17 +244,24 @@ int main(int argc, char** argv) {
   int frames = 40, warmup = 5;
   RegistrationOptions reg;
   std::string sizes = "1280x720,1920x1080";
+  std::string thread_list = "1,0";
+  int baseline = 1;
   app.add_option("--frames", frames, "frames per run");
   app.add_option("--warmup", warmup, "untimed frames at the start");
   app.add_option("--features", reg.max_features, "registration.max_features");
   app.add_option("--window", reg.lk_window, "registration.lk_window");
   app.add_option("--levels", reg.lk_levels, "registration.lk_levels");
+  app.add_option("--fb-subsample", reg.fb_check_subsample, "registration.fb_check_subsample");
+  app.add_option("--threads", thread_list, "comma-separated thread counts (0 = all cores)");
+  app.add_option("--baseline", baseline, "also run the plain OpenCV baseline (0/1)");
   app.add_option("--sizes", sizes, "comma-separated WxH list");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   std::printf(
-      "motion_bench --frames %d --warmup %d --features %d --window %d --levels %d --sizes %s\n",
-      frames, warmup, reg.max_features, reg.lk_window, reg.lk_levels, sizes.c_str());
+      "motion_bench --frames %d --warmup %d --features %d --window %d --levels %d --fb-subsample "
+      "%d --threads %s --baseline %d --sizes %s\n",
+      frames, warmup, reg.max_features, reg.lk_window, reg.lk_levels, reg.fb_check_subsample,
+      thread_list.c_str(), baseline, sizes.c_str());
   std::printf("machine: %d cores (cv::getNumberOfCPUs)\n", cv::getNumberOfCPUs());
   std::stringstream list(sizes);
   std::string item;
@@ -268,14 +279,13 @@ int main(int argc, char** argv) {
     for (int t = 0; t < frames; ++t) rendered.push_back(scene.Render(t));
     std::printf("\n%dx%d, %d frames (%d timed), %d features\n", w, h, frames, frames - warmup,
                 reg.max_features);
-    for (int threads : {1, 0}) {
-      if (threads == 1) {
-        cv::setNumThreads(1);
-      } else {
-        cv::setNumThreads(-1);
-      }
+    std::stringstream threads_in(thread_list);
+    std::string t_item;
+    while (std::getline(threads_in, t_item, ',')) {
+      const int threads = std::atoi(t_item.c_str());
+      cv::setNumThreads(threads > 0 ? threads : -1);
       RunDetector(rendered, reg, threads, warmup);
-      RunBaseline(rendered, reg.max_features, warmup);
+      if (baseline) RunBaseline(rendered, reg.max_features, warmup);
     }
   }
   return 0;
