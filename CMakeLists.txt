@@ -25,6 +25,12 @@ else()
     add_compile_options(-msse4.2 -mpopcnt)
   endif()
 endif()
+if(AEROSTACK_FUZZ)
+  # Coverage instrumentation for every library; the fuzz targets add
+  # -fsanitize=fuzzer at link time (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(AEROSTACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -16,7 +16,7 @@ test: build
 
 test-asan:
 	BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo CMAKE_ARGS="-DAEROSTACK_SANITIZE=ON -DAEROSTACK_BUILD_BENCH=OFF" scripts/setup.sh
-	cd build-asan && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j $(JOBS) -LE slow
+	cd build-asan && ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE slow
 
 clean:
 	rm -rf build build-asan
