@@ -7,9 +7,8 @@
 // ScoreSimulation in motion_acceptance.h scores any length).
 // Asserted: no frame unregistered, the figures are finite and in range, and
 // regression bounds a margin away from the figures measured with the
-// current defaults (urban / parked: recall 0.949 / 0.892, spurious 1.04 /
-// 1.05 per frame, corner error median 0.078 / 0.069 px, p99 0.43 / 0.28 px;
-// parked p99 meets the 0.3 px target, but without a margin).
+// current defaults (urban / parked: recall 0.951 / 0.888, spurious 0.97 /
+// 1.07 per frame, corner error median 0.079 / 0.068 px, p99 0.33 / 0.30 px).
 // The numeric targets (corner error median < 0.05 px, p99 < 0.3 px,
 // recall >= 0.97, spurious < 0.2/frame) are printed as "met" / "NOT met";
 // the current defaults do not reach them, so they are not asserted.

@@ -103,7 +103,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       good_prev_.push_back(prev_pts_[i]);
       good_curr_.push_back(p);
     }
-    const HomographyEstimate est =
+    HomographyEstimate est =
         EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
     timings_.homography_ms = watch.ElapsedMs();
 
@@ -154,24 +154,36 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     // Drop the tracks that fail the forward-backward check.
     watch.Restart();
     const float max_fb2 = static_cast<float>(options_.max_fb_error_px * options_.max_fb_error_px);
-    int kept = 0;
+    int kept = 0, dropped_inliers = 0;
     for (int j = 0, c = 0; j < m0; ++j) {
       if (check_[j]) {
         const cv::Point2f d = back_pts_[c] - check_prev_[c];
         const bool ok = back_status_[c] && d.x * d.x + d.y * d.y <= max_fb2;
         ++c;
-        if (!ok) continue;
+        if (!ok) {
+          dropped_inliers += good_inlier_[j] != 0;
+          continue;
+        }
       }
       good_index_[kept] = good_index_[j];
+      good_prev_[kept] = good_prev_[j];
       good_curr_[kept] = good_curr_[j];
       good_inlier_[kept] = good_inlier_[j];
       ++kept;
     }
     good_index_.resize(kept);
+    good_prev_.resize(kept);
     good_curr_.resize(kept);
     good_inlier_.resize(kept);
     result.tracked = kept;
     timings_.bookkeeping_ms = watch.ElapsedMs();
+    // More than 1% of the inliers failed the backward check: they may have
+    // bent the fit, so refit without them [GUESS: EgTest01 frame 1316 needs it].
+    if (est.success && dropped_inliers * 100 > est.inliers) {
+      watch.Restart();
+      est = EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
+      timings_.homography_ms += watch.ElapsedMs();
+    }
 
     watch.Restart();
     if (est.success) {

@@ -2,12 +2,16 @@
 // items 2.1-2.3).
 //
 // Per frame t: the image pyramid (with Scharr derivatives) is built once and
-// reused for forward (t-1 -> t) and backward (t -> t-1) pyramidal KLT; a track
-// survives if both directions converge, the forward-backward error is at most
-// max_fb_error_px and it stays inside the image. The surviving
-// correspondences give H_curr_from_prev (homography_estimator.h). New corners
-// are then detected only where no live track is (corner_detector.h), up to
-// max_features tracks in all.
+// reused for forward (t-1 -> t) and backward (t -> t-1) pyramidal KLT. The
+// forward tracks that converge and stay inside the image give
+// H_curr_from_prev (homography_estimator.h, robust to the few bad tracks).
+// The backward check (forward-backward error at most max_fb_error_px) then
+// runs on every track (fb_check_subsample = 1) or only on the tracks that
+// could become motion vectors (residual against the chained homography of at
+// least fb_candidate_residual_px, or not an inlier) plus every k-th other
+// track (fb_check_subsample = k), which saves most of the backward pass;
+// failing tracks are dropped. New corners are then detected only where no
+// live track is (corner_detector.h), up to max_features tracks in all.
 //
 // If a frame cannot be registered, all tracks are dropped and restarted from
 // corners of that frame, so the next frame can register again; chained
