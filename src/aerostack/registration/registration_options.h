@@ -28,9 +28,10 @@ struct RegistrationOptions {
   // Number of live feature tracks kept per frame; new corners are detected
   // only to fill up to this count. The paper tracks ~20,000 at full
   // resolution. 6,000 is a [GUESS] trade-off: KLT time grows linearly with
-  // the count (bench/motion_bench.cc prints the per-step times); the issue's
-  // 25 ms per 1920x1080 frame on two cores was not confirmed on the shared
-  // development machine.
+  // the count (bench/motion_bench.cc prints the per-step times). With the
+  // candidate backward check the stage measured 24.5 ms per 1920x1080 frame
+  // on two cores (37 ms on one) when both cores were free; halving the count
+  // drops the parked recall from 0.89 to 0.51 (simulator, 150 frames).
   int max_features = 6000;
   // Minimum distance between corners and between a new corner and a live
   // track, px (METHOD.md: 4). Also the cell size of the detection grid.
