@@ -31,7 +31,8 @@ struct RegistrationOptions {
   // the count (bench/motion_bench.cc prints the per-step times). With the
   // candidate backward check the stage measured 24.5 ms per 1920x1080 frame
   // on two cores (37 ms on one) when both cores were free; halving the count
-  // drops the parked recall from 0.89 to 0.51 (simulator, 150 frames).
+  // drops the parked recall from 0.89 to 0.51 (simulator, 150 frames, both
+  // with lk_levels = 2).
   int max_features = 6000;
   // Minimum distance between corners and between a new corner and a live
   // track, px (METHOD.md: 4). Also the cell size of the detection grid.

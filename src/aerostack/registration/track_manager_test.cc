@@ -28,6 +28,33 @@ SyntheticScene StaticScene() {
                         1.001, {});
 }
 
+// In a static scene no track is a motion candidate, so with
+// fb_check_subsample = k only about every k-th track gets the backward check;
+// with k = 1 every forward survivor does, and both register equally well.
+TEST(TrackManagerTest, BackwardCheckOnCandidatesAndASubsample) {
+  const SyntheticScene scene = StaticScene();
+  for (int k : {1, 4}) {
+    RegistrationOptions options;
+    options.max_features = 1500;
+    options.fb_check_subsample = k;
+    TrackManager tracks(options);
+    for (int t = 0; t < 12; ++t) {
+      const auto frame = scene.Render(t);
+      const RegistrationResult r = tracks.Process(frame.image);
+      if (t == 0) continue;
+      ASSERT_TRUE(r.registered) << "k " << k << " frame " << t << ": " << r.failure;
+      EXPECT_LT(CornerError(r.H_curr_from_prev, frame.H_curr_from_prev, frame.image.size()), 0.05);
+      const int checked = tracks.timings().backward_checked;
+      if (k == 1) {
+        EXPECT_GE(checked, r.tracked);
+      } else {
+        EXPECT_GT(checked, r.tracked / 8) << "frame " << t;
+        EXPECT_LT(checked, r.tracked / 2) << "frame " << t;
+      }
+    }
+  }
+}
+
 TEST(TrackManagerTest, RegistersAKnownCameraMotion) {
   const SyntheticScene scene = StaticScene();
   RegistrationOptions options;
