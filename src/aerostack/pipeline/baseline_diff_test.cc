@@ -32,7 +32,9 @@ TEST(BaselineDiff, FindsMovingBlobWithoutGhosts) {
     cv::rectangle(frame, cv::Rect(cvRound(last_truth.x), 150, 15, 6), cv::Scalar(220), cv::FILLED);
     const Homography H = t == 0 ? Homography::eye() : Homography(1, 0, -1.5, 0, 1, 0, 0, 0, 1);
     detector.Process(frame, H, true, &dets);
-    if (t < 6) EXPECT_TRUE(dets.empty()) << "history not full at t=" << t;
+    if (t < 6) {
+      EXPECT_TRUE(dets.empty()) << "history not full at t=" << t;
+    }
   }
   ASSERT_EQ(dets.size(), 1u);
   EXPECT_GT(IoU(dets[0].box, last_truth), 0.5);
