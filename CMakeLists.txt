@@ -28,7 +28,8 @@ endif()
 if(AEROSTACK_FUZZ)
   # Coverage instrumentation for every library; the fuzz targets add
   # -fsanitize=fuzzer at link time (fuzz/CMakeLists.txt).
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(AEROSTACK_SANITIZE)

@@ -74,10 +74,14 @@ std::vector<FrameDetections> ReadMotDetections(const std::string& path, bool one
                           f.size()));
                     }
                     Detection d;
-                    int frame = static_cast<int>(ParseNumber(f[0], where, "frame"));
+                    int frame = ParseInteger(f[0], where, "frame");
+                    if (one_based_frames && frame == 0) {
+                      throw Error(fmt::format("{}: frame 0 in a 1-based file", where));
+                    }
+                    if (frame < 0) throw Error(fmt::format("{}: negative frame {}", where, frame));
                     if (one_based_frames) frame -= 1;
                     if (frame < 0) throw Error(fmt::format("{}: negative frame {}", where, frame));
-                    d.id = static_cast<int>(ParseNumber(f[1], where, "id"));
+                    d.id = ParseInteger(f[1], where, "id");
                     d.box = {ParseNumber(f[2], where, "x"), ParseNumber(f[3], where, "y"),
                              ParseNumber(f[4], where, "w"), ParseNumber(f[5], where, "h")};
                     if (d.box.w < 0 || d.box.h < 0) {

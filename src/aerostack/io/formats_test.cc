@@ -53,6 +53,13 @@ TEST(GroundTruth, MalformedLinesNameFileAndLine) {
   EXPECT_THROW(ParseGroundTruth("-1,1,2,3,4\n", "f"), Error);
   EXPECT_THROW(ParseGroundTruth("0,1,2,3,nan\n", "f"), Error);
   EXPECT_THROW(ReadGroundTruth("/nonexistent/gt.txt"), Error);
+  // Found by fuzz_ground_truth: numbers outside the int range were cast (UB).
+  EXPECT_THROW(ParseGroundTruth("1e10,1,2,3,4\n", "f"), Error);
+  EXPECT_THROW(ParseGroundTruth("0,-9e18,2,3,4,5\n", "f"), Error);
+  EXPECT_THROW(ParseGroundTruth("2.5,1,2,3,4\n", "f"), Error);
+  GroundTruthReadOptions one;
+  one.one_based = true;
+  EXPECT_THROW(ParseGroundTruth("0,1,2,3,4\n", "f", one), Error);
 }
 
 Detection MakeDetection(Box box, double score) {

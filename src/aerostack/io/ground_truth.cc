@@ -66,13 +66,13 @@ GroundTruth ParseGroundTruth(std::string_view text, const std::string& name,
   ForEachDataLine(text, name, [&](const std::vector<std::string>& f, const std::string& where) {
     GtObject o;
     if (f.size() == 5) {
-      o.frame = static_cast<int>(ParseNumber(f[0], where, "frame"));
+      o.frame = ParseInteger(f[0], where, "frame");
       o.id = 0;
       o.box = {ParseNumber(f[1], where, "x"), ParseNumber(f[2], where, "y"),
                ParseNumber(f[3], where, "w"), ParseNumber(f[4], where, "h")};
     } else if (f.size() >= 6) {
-      o.frame = static_cast<int>(ParseNumber(f[0], where, "frame"));
-      o.id = static_cast<int>(ParseNumber(f[1], where, "id"));
+      o.frame = ParseInteger(f[0], where, "frame");
+      o.id = ParseInteger(f[1], where, "id");
       o.box = {ParseNumber(f[2], where, "x"), ParseNumber(f[3], where, "y"),
                ParseNumber(f[4], where, "w"), ParseNumber(f[5], where, "h")};
       if (f.size() >= 7) o.consider = ParseNumber(f[6], where, "consider flag") != 0;
@@ -89,6 +89,10 @@ GroundTruth ParseGroundTruth(std::string_view text, const std::string& name,
       throw Error(fmt::format(
           "{}: expected 'frame,x,y,w,h' or MOT 'frame,id,x,y,w,h,...', got {} fields", where,
           f.size()));
+    }
+    if (o.frame < 0 || (options.one_based && o.frame == 0)) {
+      throw Error(fmt::format("{}: frame {} is below the first frame ({})", where, o.frame,
+                              options.one_based ? 1 : 0));
     }
     if (options.one_based) o.frame -= 1;
     if (o.frame < 0) throw Error(fmt::format("{}: negative frame {}", where, o.frame));

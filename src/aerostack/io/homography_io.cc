@@ -22,7 +22,7 @@ std::map<int, Homography> ReadHomographies(const std::string& path) {
                       throw Error(fmt::format("{}: expected 'frame h11 .. h33' (10 fields), got {}",
                                               where, f.size()));
                     }
-                    const int frame = static_cast<int>(ParseNumber(f[0], where, "frame"));
+                    const int frame = ParseInteger(f[0], where, "frame");
                     Homography H;
                     for (int i = 0; i < 9; ++i) H(i / 3, i % 3) = ParseNumber(f[1 + i], where, "h");
                     out[frame] = H;

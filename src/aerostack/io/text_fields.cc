@@ -48,6 +48,14 @@ double ParseNumber(const std::string& field, const std::string& where, const cha
   return v;
 }
 
+int ParseInteger(const std::string& field, const std::string& where, const char* what) {
+  const double v = ParseNumber(field, where, what);
+  if (v != std::floor(v) || v < -2147483648.0 || v > 2147483647.0) {
+    throw Error(fmt::format("{}: {} \"{}\" is not an integer in the int range", where, what, field));
+  }
+  return static_cast<int>(v);
+}
+
 void ForEachDataLine(std::string_view text, const std::string& name,
                      const std::function<void(const std::vector<std::string>&,
                                               const std::string&)>& fn) {

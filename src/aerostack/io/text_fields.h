@@ -16,6 +16,9 @@ std::vector<std::string> SplitFields(std::string_view line);
 // Parses a finite number or throws aerostack::Error("<where>: <what> "x" is
 // not a number").
 double ParseNumber(const std::string& field, const std::string& where, const char* what);
+// Parses an integral number that fits in an int (frame numbers, ids, class
+// numbers; "3.0" is accepted) or throws aerostack::Error naming `where`.
+int ParseInteger(const std::string& field, const std::string& where, const char* what);
 
 // Calls fn(fields, "name:line") for every line that is neither blank nor a
 // '#' comment.
