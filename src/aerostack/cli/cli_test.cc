@@ -214,7 +214,9 @@ TEST_F(CliTest, SigintKeepsEveryFinishedFrame) {
     EXPECT_THAT(line, HasSubstr("\"frame\":" + std::to_string(expected_frame++)));
   }
   EXPECT_GT(lines, 0);
-  if (code == 130) EXPECT_LT(lines, 120);
+  if (code == 130) {
+    EXPECT_LT(lines, 120);
+  }
 }
 
 }  // namespace
