@@ -169,6 +169,11 @@ TEST_F(CliTest, SimulateDetectEvalRoundTrip) {
                       "/d.jsonl");
   ASSERT_EQ(det.exit_code, 0) << det.out;
   EXPECT_THAT(det.out, HasSubstr("f-score"));  // ground truth found beside the frames
+  // Ground truth beyond the processed frames is not scored as misses.
+  CommandOutput shorter = Aerostack("detect " + dir_ + "/sim --no-progress --max-frames 20");
+  EXPECT_EQ(shorter.exit_code, 0) << shorter.out;
+  EXPECT_THAT(shorter.out, HasSubstr("only frames 0..19 were processed"));
+  EXPECT_THAT(shorter.out, HasSubstr("frames                 20"));
   CommandOutput self = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/sim/gt_moving.txt");
   EXPECT_EQ(self.exit_code, 0) << self.out;
   CommandOutput eval = Aerostack("eval --gt " + dir_ + "/sim/gt_moving.txt --det " + dir_ + "/d.csv --json " +

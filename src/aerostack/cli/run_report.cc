@@ -30,7 +30,17 @@ std::string FormatRunSummary(const PipelineConfig& config, const PipelineRunSumm
 
 EvaluationResult ScoreRun(const EvaluationOptions& options, const GroundTruth& gt,
                           const PipelineRunSummary& run) {
-  const SequenceEvaluation e = EvaluateSequence(options, gt, run.frames_out);
+  // Ground truth beyond the processed frames (a shorter or truncated video,
+  // --max-frames) is not scored: those frames were never seen.
+  EvaluationOptions scored = options;
+  const int last_processed = static_cast<int>(run.frames) - 1;
+  if (gt.MaxFrame() > last_processed &&
+      (scored.last_frame < 0 || scored.last_frame > last_processed)) {
+    LogWarning("ground truth reaches frame {} but only frames 0..{} were processed; scoring those",
+               gt.MaxFrame(), last_processed);
+    scored.last_frame = last_processed;
+  }
+  const SequenceEvaluation e = EvaluateSequence(scored, gt, run.frames_out);
   if (e.detections_outside_gt > 0) {
     LogInfo("{} detections on {} frames outside the ground truth's annotated range were not scored",
             e.detections_outside_gt, e.detection_frames_outside_gt);
