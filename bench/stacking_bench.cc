@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "aerostack/stacking/stack_manager.h"
+#include "aerostack/util/timer.h"
 
 namespace aerostack {
 namespace {
@@ -174,22 +175,6 @@ double BackgroundVariance(const cv::Mat& img) {
   }
   return s2 / n - (s / n) * (s / n);
 }
-
-// Thread CPU time: the figures stay meaningful on a shared machine.
-class CpuStopwatch {
- public:
-  CpuStopwatch() { Restart(); }
-  void Restart() { start_ = Now(); }
-  double ElapsedMs() const { return Now() - start_; }
-
- private:
-  static double Now() {
-    timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-  }
-  double start_ = 0;
-};
 
 Result Run(const Scene& scene, StackingOptions options, MedianKernel kernel, int warmup, int frames,
            unsigned seed) {

@@ -1,7 +1,5 @@
 #include "aerostack/stacking/stack_manager.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,6 +8,7 @@
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
+#include "aerostack/util/timer.h"
 
 namespace aerostack {
 
@@ -165,23 +164,6 @@ Suitability CheckSuitability(const StackingOptions& options, const MasterInfo& m
 // --------------------------------------------------------------- manager
 
 namespace {
-
-// Thread CPU time, so that the stage times stay meaningful on a loaded
-// machine.
-class CpuStopwatch {
- public:
-  CpuStopwatch() { Restart(); }
-  void Restart() { start_ = Now(); }
-  double ElapsedMs() const { return Now() - start_; }
-
- private:
-  static double Now() {
-    timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-  }
-  double start_ = 0;
-};
 
 // Freed stacks kept for reuse.
 constexpr size_t kMaxPooledStacks = 8;

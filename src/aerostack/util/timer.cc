@@ -1,6 +1,14 @@
 #include "aerostack/util/timer.h"
 
+#include <ctime>
+
 namespace aerostack {
+
+double CpuStopwatch::Now() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 void StageTimes::Add(const std::string& stage, double ms) { totals_[stage] += ms; }
 

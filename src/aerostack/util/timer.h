@@ -20,6 +20,19 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
+// Thread CPU time in milliseconds: stage times stay meaningful on a loaded
+// machine (what the thread itself spent, not wall clock).
+class CpuStopwatch {
+ public:
+  CpuStopwatch() { Restart(); }
+  void Restart() { start_ = Now(); }
+  double ElapsedMs() const { return Now() - start_; }
+
+ private:
+  static double Now();
+  double start_ = 0;
+};
+
 // Accumulated milliseconds per named stage, in insertion order of first use.
 class StageTimes {
  public:
