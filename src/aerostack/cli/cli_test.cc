@@ -152,6 +152,16 @@ TEST_F(CliTest, TinyHugeOneFrameAndColourInputsRun) {
   run = Aerostack("detect " + dir_ + "/one --no-progress --out " + dir_ + "/one.csv");
   EXPECT_EQ(run.exit_code, 0) << run.out;
   EXPECT_THAT(run.out, HasSubstr("frames 1"));
+  // A 1-frame video file.
+  {
+    cv::VideoWriter w(dir_ + "/one.avi", cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25,
+                      {160, 120}, false);
+    ASSERT_TRUE(w.isOpened());
+    w.write(noise);
+  }
+  run = Aerostack("detect " + dir_ + "/one.avi --no-progress --out " + dir_ + "/one_video.csv");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_THAT(run.out, HasSubstr("frames 1"));
   // 8K frames: two frames of 7680x4320.
   fs::create_directories(dir_ + "/huge");
   cv::Mat big(4320, 7680, CV_8UC1);
