@@ -20,14 +20,8 @@ std::string_view ToString(DetectionMethod m) {
 }
 
 bool FromString(std::string_view s, DetectionMethod* m) {
-  for (auto v : {DetectionMethod::kSegmentation, DetectionMethod::kDetector,
-                 DetectionMethod::kBaselineDiff}) {
-    if (s == ToString(v)) {
-      *m = v;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromString(s, {DetectionMethod::kSegmentation, DetectionMethod::kDetector,
+                            DetectionMethod::kBaselineDiff}, m);
 }
 
 std::string_view ToString(StackingMode m) {
@@ -41,24 +35,14 @@ std::string_view ToString(StackingMode m) {
 }
 
 bool FromString(std::string_view s, StackingMode* m) {
-  for (auto v : {StackingMode::kOff, StackingMode::kAccumulation, StackingMode::kMean,
-                 StackingMode::kMedian}) {
-    if (s == ToString(v)) {
-      *m = v;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromString(s, {StackingMode::kOff, StackingMode::kAccumulation, StackingMode::kMean,
+                            StackingMode::kMedian}, m);
 }
 
 std::string_view ToString(StackSearch s) { return s == StackSearch::kRoi ? "roi" : "stack"; }
 
 bool FromString(std::string_view s, StackSearch* out) {
-  if (s == "roi" || s == "stack") {
-    *out = s == "roi" ? StackSearch::kRoi : StackSearch::kStack;
-    return true;
-  }
-  return false;
+  return EnumFromString(s, {StackSearch::kRoi, StackSearch::kStack}, out);
 }
 
 void PipelineOptions::DescribeFields(OptionSet* set) {

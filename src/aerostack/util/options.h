@@ -96,6 +96,19 @@ void CheckOption(bool ok, std::string_view section, std::string_view key,
 
 std::string FormatNumber(double v);
 
+// FromString for an enum with a ToString(E): the value among `all` whose
+// name is `s`. For writing `bool FromString(std::string_view, E*)` in one line.
+template <typename E>
+bool EnumFromString(std::string_view s, std::initializer_list<E> all, E* out) {
+  for (E e : all) {
+    if (ToString(e) == s) {
+      *out = e;
+      return true;
+    }
+  }
+  return false;
+}
+
 template <typename E>
 void OptionSet::AddEnum(const std::string& key, E* value, const std::string& help,
                         std::initializer_list<E> all_values) {
