@@ -38,6 +38,7 @@ struct MotionScore {
   int spurious = 0, clusters = 0;
   int splits = 0, merges = 0, belonging_clusters = 0;
   double median_residual_sum = 0;
+  double tracked_sum = 0, inlier_sum = 0;  // over registered frames
   double ms = 0;  // detector time, all frames
 
   double Percentile(double q) const {
@@ -51,9 +52,12 @@ struct MotionScore {
   void Print(const std::string& name) const {
     std::printf(
         "%s: %d frames, unregistered %d, H corner error median %.4f p99 %.4f max %.4f px, mean "
-        "median inlier residual %.3f px, detector %.1f ms/frame\n",
+        "median inlier residual %.3f px, %.0f tracked features and %.0f homography inliers per "
+        "frame, detector %.1f ms/frame\n",
         name.c_str(), frames, unregistered, Percentile(0.5), Percentile(0.99), Percentile(1.0),
-        median_residual_sum / std::max(1, frames - unregistered), ms / std::max(1, frames));
+        median_residual_sum / std::max(1, frames - unregistered),
+        tracked_sum / std::max(1, frames - unregistered),
+        inlier_sum / std::max(1, frames - unregistered), ms / std::max(1, frames));
     std::printf(
         "%s: recall (>= 10 km/h, vis >= 0.5, moving >= 5 frames) %d/%d = %.4f; spurious "
         "clusters %.3f/frame (%d of %d); split rate %.4f; merge rate %.4f\n",
@@ -100,6 +104,8 @@ inline MotionScore ScoreSimulation(const SimulationOptions& sim_options,
         score.corner_errors.push_back(CornerDistance(out.H_curr_from_prev, frame.H_curr_from_prev,
                                                      frame.image.cols, frame.image.rows));
         score.median_residual_sum += out.median_residual_px;
+        score.tracked_sum += out.tracked_features;
+        score.inlier_sum += out.homography_inliers;
       } else {
         ++score.unregistered;
       }

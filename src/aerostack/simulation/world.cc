@@ -258,6 +258,8 @@ void World::PaintGround(Rng* rng) {
                               xs[i + 1] - xs[i] - 2 * kSidewalkEdgeM,
                               ys[j + 1] - ys[j] - 2 * kSidewalkEdgeM),
                    rng);
+  } else {
+    PaintMeadow(rng);
   }
   PaintRoads(rng);
 
@@ -280,6 +282,41 @@ void World::PaintGround(Rng* rng) {
       const double u = static_cast<double>(state >> 40) * 0x1.0p-24 - 0.5;  // [-0.5, 0.5)
       row[c] = Grey(row[c] + (low[c] - 128) + 2.0 * grain * u);
     }
+  }
+}
+
+void World::PaintMeadow(Rng* rng) {
+  const int n = texture_.rows;
+  // Two octaves of smooth noise: tufts (~1 m) and patches (~4 m).
+  cv::Mat meadow(n, n, CV_32FC1, cv::Scalar(0));
+  const double octaves[2][2] = {{1.0, 0.8}, {4.0, 0.6}};  // cell m, weight
+  for (const auto& [cell_m, weight] : octaves) {
+    const int cells = std::max(2, static_cast<int>(std::ceil(size_m_ / cell_m)));
+    cv::Mat coarse(cells, cells, CV_32FC1), fine;
+    for (int r = 0; r < cells; ++r)
+      for (int c = 0; c < cells; ++c)
+        coarse.at<float>(r, c) = static_cast<float>(weight * rng->Normal());
+    cv::resize(coarse, fine, texture_.size(), 0, 0, cv::INTER_CUBIC);
+    meadow += fine;
+  }
+  const double contrast = scene_.meadow_contrast;
+  for (int r = 0; r < n; ++r) {
+    uint8_t* row = texture_.ptr<uint8_t>(r);
+    const float* m = meadow.ptr<float>(r);
+    for (int c = 0; c < n; ++c) row[c] = Grey(row[c] + contrast * m[c]);
+  }
+  // Shrubs: dark round blobs with a lighter rim, strong isolated corners.
+  const int shrubs = static_cast<int>(scene_.shrubs_per_100m2 * size_m_ * size_m_ / 100.0);
+  for (int i = 0; i < shrubs; ++i) {
+    const cv::Point2d centre(rng->Uniform(0, size_m_), rng->Uniform(0, size_m_));
+    const double radius_px = rng->Uniform(0.4, 1.2) * px_per_m_;
+    const cv::Point centre_px(static_cast<int>(centre.x * px_per_m_),
+                              static_cast<int>(centre.y * px_per_m_));
+    const double shade = rng->Uniform(-45, -20);
+    cv::circle(texture_, centre_px, static_cast<int>(radius_px + 1.5),
+               cv::Scalar(Grey(110 - 0.3 * shade)), cv::FILLED, cv::LINE_AA);
+    cv::circle(texture_, centre_px, std::max(1, static_cast<int>(radius_px)),
+               cv::Scalar(Grey(110 + shade)), cv::FILLED, cv::LINE_AA);
   }
 }
 

@@ -49,7 +49,13 @@ struct SceneParams {
   int bridges = 1;
   bool markings = true;
   bool cobblestone_roads = false;
-  bool textured_blocks = true;  // buildings, lots, plazas (else plain grass)
+  bool textured_blocks = true;  // buildings, lots, plazas (else meadow)
+  // Meadow between the roads when !textured_blocks: grey-level std. dev. of
+  // its patchy vegetation (cells of ~1 m and ~4 m) and shrubs per 100 m^2.
+  // Real ground at 0.3 m/px is never featureless; a flat grey meadow made
+  // the frame-to-frame homography rest on ~100 road corners.
+  double meadow_contrast = 9;
+  double shrubs_per_100m2 = 1.0;
   bool overtaking_pairs = false;
   double parked_touching_fraction = 0.25;
   double ground_noise = 6;  // grey levels of fine ground texture
@@ -145,6 +151,7 @@ class World {
   void PaintGround(Rng* rng);
   void PaintRoads(Rng* rng);
   void PaintBlock(const cv::Rect2d& block, Rng* rng);
+  void PaintMeadow(Rng* rng);
   void PlaceParked(Rng* rng);
   void PlaceTraffic(Rng* rng);
   void PlaceOccluders(Rng* rng);

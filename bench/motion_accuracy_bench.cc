@@ -1,0 +1,93 @@
+// Motion detection accuracy on the simulator (issue 4 acceptance figures at
+// the issue's full length): per preset, the image-corner error of the
+// estimated against the exact homography (median, p99, max), unregistered
+// frames, motion-cluster recall of moving vehicles (>= 10 km/h, visibility
+// >= 0.5, moving >= 5 frames) and by speed band, spurious clusters per
+// frame, split and merge rates. Scoring: motion/motion_acceptance.h.
+//
+// Usage: motion_accuracy_bench [--presets urban,parked] [--frames 400]
+//                              [--size 1280x720] [--seed 1]
+//                              [--set registration|motion|simulation.key=value ...]
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "aerostack/motion/motion_acceptance.h"
+#include "aerostack/util/error.h"
+#include "aerostack/util/options.h"
+
+namespace aerostack {
+namespace {
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
+  return out;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"motion detection accuracy on simulated presets"};
+  std::string presets = "urban,parked", size = "1280x720";
+  int frames = 400, seed = 1;
+  std::vector<std::string> assignments;
+  app.add_option("--presets", presets, "comma-separated simulator presets");
+  app.add_option("--frames", frames, "frames per preset");
+  app.add_option("--size", size, "frame size WIDTHxHEIGHT");
+  app.add_option("--seed", seed, "simulator seed");
+  app.add_option("--set", assignments, "registration|motion|simulation.key=value");
+  CLI11_PARSE(app, argc, argv);
+
+  RegistrationOptions reg;
+  MotionOptions motion;
+  SimulationOptions sim;
+  sim.frames = frames;
+  sim.seed = seed;
+  OptionSet reg_set(RegistrationOptions::kSection), motion_set(MotionOptions::kSection),
+      sim_set(SimulationOptions::kSection);
+  reg.DescribeFields(&reg_set);
+  motion.DescribeFields(&motion_set);
+  sim.DescribeFields(&sim_set);
+  for (const std::string& a : assignments) {
+    const size_t dot = a.find('.'), eq = a.find('=');
+    if (dot == std::string::npos || eq == std::string::npos || eq < dot) {
+      throw Error("--set expects section.key=value, got '" + a + "'");
+    }
+    const std::string section = a.substr(0, dot), key = a.substr(dot + 1, eq - dot - 1);
+    const OptionSet* set = section == reg_set.section()      ? &reg_set
+                           : section == motion_set.section() ? &motion_set
+                           : section == sim_set.section()    ? &sim_set
+                                                             : nullptr;
+    if (set == nullptr) throw Error("--set: unknown section '" + section + "'");
+    set->SetFromText(key, a.substr(eq + 1));
+  }
+  int width = 0, height = 0;
+  if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2) {
+    throw Error("--size expects WIDTHxHEIGHT, got '" + size + "'");
+  }
+  std::printf("command:");
+  for (int i = 0; i < argc; ++i) std::printf(" %s", argv[i]);
+  std::printf("\n");
+  for (const std::string& preset : Split(presets)) {
+    sim.preset = preset;
+    sim.width = width;
+    sim.height = height;
+    const testing::MotionScore s = testing::ScoreSimulation(sim, reg, motion);
+    s.Print(preset + " " + size);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace aerostack
+
+int main(int argc, char** argv) {
+  try {
+    return aerostack::Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
