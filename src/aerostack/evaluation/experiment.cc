@@ -232,8 +232,8 @@ PlotSpec ParsePlot(const toml::table& t, const std::string& name, const Experime
 }  // namespace
 
 const std::vector<std::string>& MetricNames() {
-  static const std::vector<std::string> names = {"tp",     "fp",      "fn",     "precision",
-                                                 "recall", "f_score", "n_moda", "n_modp"};
+  static const std::vector<std::string> names = {"tp",      "fp",     "fn",     "precision", "recall",
+                                                 "f_score", "n_moda", "n_modp", "merged"};
   return names;
 }
 

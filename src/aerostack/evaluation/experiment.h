@@ -36,7 +36,7 @@
 //   [[plot]]                       # optional; default: first axis against
 //   x = "stacking.h_min"           # f_score, one line per value of the
 //   series = ["stacking.arrangement"]   # second axis
-//   metric = "f_score"             # tp fp fn precision recall f_score n_moda n_modp
+//   metric = "f_score"             # tp fp fn precision recall f_score n_moda n_modp merged
 //   title = "Fig. 11(b)"
 //
 // Cells are ordered with the sequence outermost, then the axes in file

@@ -210,6 +210,7 @@ EvaluationResult FakeResult(const Cell& cell) {
   r.f_score = FScore(r.precision, r.recall);
   r.n_moda = NModa(r.tp, r.fp, r.fn);
   r.n_modp = 0.5 + 0.001 * h;
+  r.merged = seq + a;
   return r;
 }
 
@@ -255,12 +256,13 @@ TEST(ExperimentRunnerTest, RunsAllCellsInParallelAndStoresOneRowEach) {
     EXPECT_EQ(row.metrics.at("fn"), expected.fn);
     EXPECT_NEAR(row.metrics.at("f_score"), expected.f_score, 1e-6);
     EXPECT_NEAR(row.metrics.at("n_modp"), expected.n_modp, 1e-6);
+    EXPECT_EQ(row.metrics.at("merged"), expected.merged);
     EXPECT_GE(row.metrics.at("seconds"), 0.0);
   }
   const std::string text = ReadTextFile(path, "results");
   EXPECT_EQ(text.substr(0, text.find('\n')),
             "cell,sequence,stacking.h_min,stacking.arrangement,tp,fp,fn,precision,recall,f_score,"
-            "n_moda,n_modp,seconds");
+            "n_moda,n_modp,merged,seconds");
 }
 
 TEST(ExperimentRunnerTest, ResumeSkipsFinishedCellsAndRetriesFailures) {

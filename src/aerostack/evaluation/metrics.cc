@@ -127,6 +127,11 @@ FrameMatch MatchFrame(const EvaluationOptions& options, int frame, const std::ve
     });
     (excused ? out.excused : out.false_positives).push_back(c);
   }
+  for (int c = 0; c < cols; ++c) {
+    int centres = 0;
+    for (int i : cared) centres += detections[c].Contains(gt[i].box.center()) ? 1 : 0;
+    if (centres >= 2) out.merged.push_back(c);
+  }
   return out;
 }
 
@@ -151,6 +156,7 @@ void EvaluationAccumulator::Add(const FrameMatch& frame) {
   fp_ += frame.fp();
   fn_ += frame.fn();
   excused_ += static_cast<long long>(frame.excused.size());
+  merged_ += static_cast<long long>(frame.merged.size());
   ++frames_;
   if (!frame.matches.empty()) {
     ++frames_with_matches_;
@@ -163,6 +169,7 @@ void EvaluationAccumulator::Merge(const EvaluationAccumulator& other) {
   fp_ += other.fp_;
   fn_ += other.fn_;
   excused_ += other.excused_;
+  merged_ += other.merged_;
   frames_ += other.frames_;
   frames_with_matches_ += other.frames_with_matches_;
   modp_sum_ += other.modp_sum_;
@@ -174,6 +181,7 @@ EvaluationResult EvaluationAccumulator::Result(ModpConvention convention) const 
   r.fp = fp_;
   r.fn = fn_;
   r.dnc_excused = excused_;
+  r.merged = merged_;
   r.frames = frames_;
   r.frames_with_matches = frames_with_matches_;
   r.precision = Precision(tp_, fp_);

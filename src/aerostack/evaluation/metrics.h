@@ -12,6 +12,12 @@
 //  * Unmapped non-DCO GT boxes are misses (FN). An unmapped detection that
 //    overlaps a DCO is excused (neither TP nor FP); any other is an FP.
 //  * MODP(t) = mean raw IoU of the mapped pairs of frame t.
+//  * A detection is *merged* when it contains the centres of two or more
+//    non-DCO GT boxes of frame t (Box::Contains, half-open: x <= cx < x+w,
+//    y <= cy < y+h), whether it is mapped or not. It counts vehicles that
+//    segmentation or the detector fused into one box (overtaking, queues);
+//    one merged box usually costs one TP and adds one FN per extra vehicle.
+//    Not a paper metric [issue 6]; it is independent of the matching.
 // Over a sequence (or pooled over sequences, summing counts and frames):
 //  * P = TP/(TP+FP), R = TP/(TP+FN), f = 2PR/(P+R)   (micro-averaged)
 //  * N-MODA = 1 - (FP+FN)/(TP+FN)   (c_m = c_f = 1; TP+FN = sum_t N_G(t))
@@ -90,6 +96,7 @@ struct FrameMatch {
   std::vector<int> missed_gt;        // FNs
   std::vector<int> false_positives;  // FPs
   std::vector<int> excused;          // unmapped detections overlapping a DCO
+  std::vector<int> merged;           // detections holding >= 2 non-DCO GT centres
 
   int tp() const { return static_cast<int>(matches.size()); }
   int fn() const { return static_cast<int>(missed_gt.size()); }
@@ -113,6 +120,7 @@ double NModa(long long tp, long long fp, long long fn);
 struct EvaluationResult {
   long long tp = 0, fp = 0, fn = 0;
   long long dnc_excused = 0;          // unmapped detections excused by a DCO
+  long long merged = 0;               // merged detections (see the header comment)
   long long frames = 0;               // evaluated frames
   long long frames_with_matches = 0;  // frames with >= 1 mapped pair
   double precision = 1.0, recall = 1.0, f_score = 0.0, n_moda = 1.0;
@@ -131,7 +139,8 @@ class EvaluationAccumulator {
   EvaluationResult Result(ModpConvention convention) const;
 
  private:
-  long long tp_ = 0, fp_ = 0, fn_ = 0, excused_ = 0, frames_ = 0, frames_with_matches_ = 0;
+  long long tp_ = 0, fp_ = 0, fn_ = 0, excused_ = 0, merged_ = 0, frames_ = 0;
+  long long frames_with_matches_ = 0;
   double modp_sum_ = 0.0;  // sum of MODP(t) over frames with matches
 };
 

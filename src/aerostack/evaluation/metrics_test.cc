@@ -148,6 +148,68 @@ TEST(MatchFrameTest, VehicleBeatsDoNotCareForTheSameDetection) {
   EXPECT_EQ(two.fp(), 0);
 }
 
+TEST(MergedDetectionTest, OneBoxOverTwoVehiclesIsMergedAndCostsARecall) {
+  // Overtaking: A = (0,0,20,10), centre (10,5); B = (0,12,20,10), centre
+  // (10,17). D0 = (0,0,20,22) holds both centres; IoU(D0, A) = 200/440, so
+  // D0 maps to one vehicle and the other is missed. D1 = (40,0,20,10) is
+  // over nothing: an FP, not merged.
+  const FrameMatch m = MatchFrame({}, 0, {Vehicle({0, 0, 20, 10}), Vehicle({0, 12, 20, 10})},
+                                  {{0, 0, 20, 22}, {40, 0, 20, 10}});
+  EXPECT_EQ(m.merged, (std::vector<int>{0}));
+  EXPECT_EQ(m.tp(), 1);
+  EXPECT_EQ(m.fn(), 1);
+  EXPECT_EQ(m.false_positives, (std::vector<int>{1}));
+  // Each vehicle in its own box: nothing merged.
+  const FrameMatch split = MatchFrame({}, 0, {Vehicle({0, 0, 20, 10}), Vehicle({0, 12, 20, 10})},
+                                      {{0, 0, 20, 10}, {0, 12, 20, 10}});
+  EXPECT_TRUE(split.merged.empty());
+  EXPECT_EQ(split.tp(), 2);
+}
+
+TEST(MergedDetectionTest, CentreTestIsHalfOpen) {
+  // A = [0,20] (centre x 10), B = [20,40] (centre x 30), both centre y 5.
+  const std::vector<GtObject> gt = {Vehicle(Span(0, 20)), Vehicle(Span(20, 40))};
+  // [5,30) stops at B's centre: holds one centre. [5,30.5) holds both, and so
+  // does [10,31) (starts on A's centre, which is inside).
+  const FrameMatch m = MatchFrame({}, 0, gt, {Span(5, 30), Span(5, 30.5), Span(10, 31)});
+  EXPECT_EQ(m.merged, (std::vector<int>{1, 2}));
+}
+
+TEST(MergedDetectionTest, DoNotCareCentresDoNotCountAndEachBoxCountsOnce) {
+  // A vehicle and a bicycle under one box: one non-DCO centre, not merged.
+  const FrameMatch dco =
+      MatchFrame({}, 0, {Vehicle(Span(0, 20)), Bicycle(Span(20, 40))}, {Span(0, 40)});
+  EXPECT_TRUE(dco.merged.empty());
+  // Three vehicles under one box: one merged detection, not two. A second box
+  // over the first two is merged too (unmapped, so an FP; merging does not
+  // depend on the matching).
+  const FrameMatch three = MatchFrame(
+      {}, 0, {Vehicle(Span(0, 10)), Vehicle(Span(10, 20)), Vehicle(Span(20, 30))},
+      {Span(0, 30), Span(0, 20)});
+  EXPECT_EQ(three.merged, (std::vector<int>{0, 1}));
+  EXPECT_EQ(three.tp(), 2);
+  // A box far larger than both vehicles: IoU 100/2000 = 0.05 < 0.1 with
+  // each, so it is an FP, and still merged.
+  const FrameMatch huge =
+      MatchFrame({}, 0, {Vehicle(Span(0, 10)), Vehicle(Span(20, 30))}, {Span(0, 200)});
+  EXPECT_EQ(huge.fp(), 1);
+  EXPECT_EQ(huge.fn(), 2);
+  EXPECT_EQ(huge.merged, (std::vector<int>{0}));
+}
+
+TEST(MergedDetectionTest, AccumulatorSumsAndMergePoolsMergedCounts) {
+  const std::vector<GtObject> pair = {Vehicle(Span(0, 10)), Vehicle(Span(20, 30))};
+  EvaluationAccumulator a, b;
+  a.Add(MatchFrame({}, 0, pair, {Span(0, 30)}));               // 1 merged
+  a.Add(MatchFrame({}, 1, pair, {Span(0, 10), Span(20, 30)}));  // 0
+  b.Add(MatchFrame({}, 0, pair, {Span(0, 30), Span(-5, 35)}));  // 2
+  EXPECT_EQ(a.Result(ModpConvention::kF4de).merged, 1);
+  EXPECT_EQ(b.Result(ModpConvention::kF4de).merged, 2);
+  a.Merge(b);
+  EXPECT_EQ(a.Result(ModpConvention::kF4de).merged, 3);
+  EXPECT_EQ(EvaluationAccumulator().Result(ModpConvention::kF4de).merged, 0);
+}
+
 TEST(AccumulatorTest, ModpConventionsDifferOnFramesWithoutMatches) {
   EvaluationAccumulator acc;
   // Frame 0: one pair with IoU 5/15; frame 1: nothing; frame 2: IoU 1.

@@ -41,6 +41,7 @@ std::string FormatResultTable(const std::vector<ResultColumn>& columns) {
                                              : &EvaluationResult::n_modp_f4de)},
       {"frames", count(&EvaluationResult::frames)},
       {"DNC-excused", count(&EvaluationResult::dnc_excused)},
+      {"merged", count(&EvaluationResult::merged)},
   };
   size_t label_width = 7;  // "Measure"
   for (const Row& r : rows) label_width = std::max(label_width, r.label.size());
@@ -76,6 +77,7 @@ nlohmann::json ResultToJson(const EvaluationResult& r) {
           {"n_modp_f4de", r.n_modp_f4de},
           {"n_modp_clear", r.n_modp_clear},
           {"dnc_excused", r.dnc_excused},
+          {"merged", r.merged},
           {"frames", r.frames},
           {"frames_with_matches", r.frames_with_matches}};
 }

@@ -18,13 +18,15 @@ struct ResultColumn {
 };
 
 // Rows: TP, FP, FN, Precision, Recall, f-score, N-MODA, N-MODP (in the
-// result's convention, named), the other N-MODP convention, frames and
-// excused detections. Ratios with 3 decimals as in the paper.
+// result's convention, named), the other N-MODP convention, frames,
+// excused detections and merged detections (metrics.h). Ratios with 3
+// decimals as in the paper.
 std::string FormatResultTable(const std::vector<ResultColumn>& columns);
 
 // {"tp":..,"fp":..,"fn":..,"precision":..,"recall":..,"f_score":..,
 //  "n_moda":..,"n_modp":..,"n_modp_convention":"f4de","n_modp_f4de":..,
-//  "n_modp_clear":..,"dnc_excused":..,"frames":..,"frames_with_matches":..}
+//  "n_modp_clear":..,"dnc_excused":..,"merged":..,"frames":..,
+//  "frames_with_matches":..}
 nlohmann::json ResultToJson(const EvaluationResult& result);
 
 // Parses "A:B" (inclusive, 0-based), "A:" (from A to the end) or ":B" into

@@ -13,7 +13,7 @@ TEST(ReportTest, TableHasTable2RowsAndOneColumnPerResult) {
   const EvaluationResult r = acc.Result(ModpConvention::kF4de);
   const std::string table = FormatResultTable({{"without", r}, {"with_stacking", r}});
   for (const char* row : {"TP", "FP", "FN", "Precision", "Recall", "f-score", "N-MODA",
-                          "N-MODP (f4de)", "N-MODP (clear)"})
+                          "N-MODP (f4de)", "N-MODP (clear)", "merged"})
     EXPECT_NE(table.find(row), std::string::npos) << row;
   EXPECT_NE(table.find("with_stacking"), std::string::npos);
   EXPECT_NE(table.find("0.500"), std::string::npos) << table;  // precision 1/2
@@ -22,6 +22,7 @@ TEST(ReportTest, TableHasTable2RowsAndOneColumnPerResult) {
   EXPECT_EQ(j["fp"], 1);
   EXPECT_DOUBLE_EQ(j["precision"].get<double>(), 0.5);
   EXPECT_EQ(j["n_modp_convention"], "f4de");
+  EXPECT_EQ(j["merged"], 0);
 }
 
 TEST(ReportTest, FrameRangeSyntax) {

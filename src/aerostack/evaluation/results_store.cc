@@ -159,14 +159,15 @@ void ResultsStore::Append(const Cell& cell, const EvaluationResult& r, double se
                  {"f_score", r.f_score},
                  {"n_moda", r.n_moda},
                  {"n_modp", r.n_modp},
+                 {"merged", static_cast<double>(r.merged)},
                  {"seconds", seconds}};
   std::string line = CsvField(row.cell) + "," + CsvField(row.sequence);
   for (const auto& l : row.labels) {
     line += ',';
     line += CsvField(l);
   }
-  line += fmt::format(",{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.3f}\n", r.tp, r.fp, r.fn,
-                      r.precision, r.recall, r.f_score, r.n_moda, r.n_modp, seconds);
+  line += fmt::format(",{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f}\n", r.tp, r.fp,
+                      r.fn, r.precision, r.recall, r.f_score, r.n_moda, r.n_modp, r.merged, seconds);
   std::lock_guard<std::mutex> lock(mutex_);
   WriteAll(fd_, line, path_);
   done_.insert(row.cell);

@@ -1,6 +1,8 @@
 // A resumable results store for experiment sweeps: one CSV file with one row
 // per finished cell:
-//   cell,sequence,<axis 1>,...,<axis n>,tp,fp,fn,precision,recall,f_score,n_moda,n_modp,seconds
+//   cell,sequence,<axis 1>,...,<axis n>,tp,fp,fn,precision,recall,f_score,n_moda,n_modp,
+//   merged,seconds
+// (merged: merged detections, metrics.h).
 // Opening an existing file reads the finished cells, so a rerun skips them.
 // Each row is appended with a single write(2) on an O_APPEND descriptor and
 // fsync'ed, so an interruption loses at most the cells still running; a
