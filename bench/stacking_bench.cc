@@ -2,9 +2,10 @@
 // time per frame of StackManager for N stacks of W x L px with circular
 // buffer size H, broken into pose update (incl. dropping lost vectors),
 // association, layer insertion and stacked image (median / mean), for the
-// accumulation image, the circular mean and the circular median; the naive
-// std::nth_element median and the 8-pass bitwise median are measured in the
-// same run on the same scene for the ratio. The paper reports 48 ms
+// accumulation image, the circular mean and the circular median (with the
+// widest vectors the CPU runs); the same median with 16-byte vectors only,
+// the 8-pass bitwise median and the naive std::nth_element median are
+// measured in the same run on the same scene for the ratio. The paper reports 48 ms
 // (accumulation) to 850 ms (median) per frame for ~20 stacks.
 //
 // Scene: a 1280 x 720 textured background (static camera), N textured
@@ -41,6 +42,7 @@
 #include <vector>
 
 #include "aerostack/stacking/stack_manager.h"
+#include "aerostack/stacking/temporal_median.h"
 #include "aerostack/util/timer.h"
 
 namespace aerostack {
@@ -283,7 +285,10 @@ int Main(int argc, char** argv) {
   const std::vector<Row> rows = {
       {"accumulation", StackArrangement::kAccumulation, MedianKernel::kAuto, frames},
       {"mean (circular)", StackArrangement::kCircularMean, MedianKernel::kAuto, frames},
-      {"median (circular)", StackArrangement::kCircularMedian, MedianKernel::kAuto, frames},
+      {std::string("median (circular, ") + ToString(BestMedianSimd()) + ")",
+       StackArrangement::kCircularMedian, MedianKernel::kAuto, frames},
+      {"median, 16-byte vectors", StackArrangement::kCircularMedian, MedianKernel::kAutoBaseline,
+       frames},
       {"median, 8-pass bitwise", StackArrangement::kCircularMedian, MedianKernel::kBitwise, frames},
       {"median, naive nth_element", StackArrangement::kCircularMedian, MedianKernel::kNaive,
        naive_frames},
@@ -302,24 +307,31 @@ int Main(int argc, char** argv) {
   // Exactness: the production median against nth_element on the same final
   // stacks (same scene, same seeds, so the same layers).
   const Result& fast = results[2];
-  const Result& bitwise = results[3];
-  const Result& naive = results[4];
+  const Result& baseline = results[3];
+  const Result& bitwise = results[4];
+  const Result& naive = results[5];
   double fast_vs_bitwise = 0;
   for (size_t i = 0; i < std::min(fast.last_stacked.size(), bitwise.last_stacked.size()); ++i) {
     fast_vs_bitwise += cv::norm(fast.last_stacked[i], bitwise.last_stacked[i], cv::NORM_L1);
   }
   std::printf(
       "\nmedian speed-up over naive nth_element (stacked image): %.0fx (one-pass), "
-      "%.0fx (8-pass)\n",
+      "%.0fx (one-pass, 16-byte vectors), %.0fx (8-pass)\n",
       naive.stacked_ms / std::max(1e-9, fast.stacked_ms),
+      naive.stacked_ms / std::max(1e-9, baseline.stacked_ms),
       naive.stacked_ms / std::max(1e-9, bitwise.stacked_ms));
   std::printf("median total per frame: %.3f ms (target <= 3 ms; paper 850 ms)\n", fast.total_ms);
   std::printf("sum |one-pass - 8-pass| over the final stacked images: %.0f (must be 0)\n",
               fast_vs_bitwise);
-  double naive_vs_fast = 0;
+  double naive_vs_fast = 0, baseline_vs_fast = 0;
   for (size_t i = 0; i < std::min(fast.last_stacked.size(), naive.last_stacked.size()); ++i) {
     naive_vs_fast += cv::norm(fast.last_stacked[i], naive.last_stacked[i], cv::NORM_L1);
   }
+  for (size_t i = 0; i < std::min(fast.last_stacked.size(), baseline.last_stacked.size()); ++i) {
+    baseline_vs_fast += cv::norm(fast.last_stacked[i], baseline.last_stacked[i], cv::NORM_L1);
+  }
+  std::printf("sum |one-pass - one-pass 16-byte| over the final stacked images: %.0f (must be 0)\n",
+              baseline_vs_fast);
   std::printf("sum |one-pass - naive| over the final stacked images: %.0f (must be 0)\n",
               naive_vs_fast);
   std::printf(

@@ -314,11 +314,15 @@ cv::Mat ImageStack::Stacked() {
     case StackArrangement::kCircularMedian:
       if (kernel_ == MedianKernel::kNaive) {
         TemporalMedianNaive(ring_base_, h, n_, slot_stride_, median_state_.data());
-      } else if (kernel_ == MedianKernel::kAuto && median_state_ok_ &&
-                 stacked_at_ + 1 == layers_added_) {
-        TemporalMedianIncremental(ring_base_, h, n_, slot_stride_, median_state_.data());
       } else {
-        TemporalMedianBitwise(ring_base_, h, n_, slot_stride_, median_state_.data());
+        const MedianSimd simd =
+            kernel_ == MedianKernel::kAutoBaseline ? MedianSimd::kBaseline : BestMedianSimd();
+        if (kernel_ != MedianKernel::kBitwise && median_state_ok_ &&
+            stacked_at_ + 1 == layers_added_) {
+          TemporalMedianIncremental(ring_base_, h, n_, slot_stride_, median_state_.data(), simd);
+        } else {
+          TemporalMedianBitwise(ring_base_, h, n_, slot_stride_, median_state_.data(), simd);
+        }
       }
       median_state_ok_ = true;
       std::memcpy(dst, median_state_.data(), n_);

@@ -44,9 +44,10 @@ const char* ToString(StackArrangement a);  // "accumulation", "mean", "median"
 bool FromString(std::string_view text, StackArrangement* a);
 
 // Which median kernel ImageStack uses (temporal_median.h). kAuto is the
-// production choice (one pass when possible, else bitwise); the others exist
-// for benchmarks and tests.
-enum class MedianKernel { kAuto, kBitwise, kNaive };
+// production choice (one pass when possible, else bitwise, both with the
+// widest vectors the CPU runs); the others exist for benchmarks and tests:
+// kAutoBaseline is kAuto with the build's baseline 16-byte vectors.
+enum class MedianKernel { kAuto, kAutoBaseline, kBitwise, kNaive };
 
 // Grey value of stack pixels outside the frame [PAPER].
 constexpr uint8_t kOutsideFill = 127;

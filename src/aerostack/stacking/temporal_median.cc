@@ -96,121 +96,189 @@ void IncrementalPlain(const uint8_t* layers, int count, size_t n, size_t stride,
 
 #if defined(__GNUC__) || defined(__clang__)
 #define AEROSTACK_VECTOR_KERNELS 1
+#if defined(__x86_64__) || defined(__i386__)
+#define AEROSTACK_AVX2_KERNELS 1
+#endif
 // Plain loops keep the per-tile accumulators in memory (GCC does not promote
 // arrays to registers), so the main kernels use the compilers' portable
-// vector types: 16 uint8 lanes, compiled to SSE2/SSE4 (or NEON), no
-// intrinsics. The plain kernels above handle the tail and other compilers.
-using U8x16 = uint8_t __attribute__((vector_size(16)));
-using I8x16 = int8_t __attribute__((vector_size(16)));
+// vector types, no intrinsics: 16 uint8 lanes (SSE / NEON) and, on x86, 32
+// lanes compiled for AVX2 in functions of their own, picked at run time. The
+// plain kernels above handle the tail and other compilers.
+template <int kBytes>
+struct Vec;
+template <>
+struct Vec<16> {
+  using U = uint8_t __attribute__((vector_size(16)));
+  using I = int8_t __attribute__((vector_size(16)));
+};
+template <>
+struct Vec<32> {
+  using U = uint8_t __attribute__((vector_size(32)));
+  using I = int8_t __attribute__((vector_size(32)));
+};
 
-inline U8x16 Load(const uint8_t* p) {
-  U8x16 v;
-  std::memcpy(&v, p, sizeof(v));
-  return v;
-}
-inline void Store(uint8_t* p, U8x16 v) { std::memcpy(p, &v, sizeof(v)); }
-inline U8x16 Splat(uint8_t v) { return U8x16{} + v; }
-inline U8x16 Max(U8x16 a, U8x16 b) { return a > b ? a : b; }
+// Bytes ahead of the current position that the layer loops prefetch in every
+// layer. The kernels walk `count` layers ~n bytes apart in lock step, more
+// streams than the hardware prefetcher follows; without this the one-pass
+// kernel ran 2.5x slower on 20 stacks (30 MB) than on one stack in cache.
+// Measured 256 < 384 < 512 < 1024 (ms) with 20 stacks of 100x300, H = 50.
+constexpr size_t kPrefetchBytes = 256;
 
-// Pixels per step: 2 vectors; the accumulators (12 registers) stay in
-// registers across the layer loop. Signed compares after flipping the sign
-// bit are one instruction each on SSE.
-constexpr size_t kVectors = 2;
-constexpr size_t kStep = 16 * kVectors;
-
-// Returns the number of pixels done (a multiple of kStep).
-size_t IncrementalVector(const uint8_t* layers, int count, size_t n, size_t stride,
-                         uint8_t* median) {
-  const U8x16 k = Splat(static_cast<uint8_t>(LowerMedianRank(count)));
-  const U8x16 total = Splat(static_cast<uint8_t>(count));
-  const U8x16 flip = Splat(0x80);
+// One pass of TemporalMedianIncremental over `kVectors` vectors of kBytes
+// pixels per step; returns the number of pixels done (a multiple of the
+// step). Signed compares after flipping the sign bit are one instruction
+// each on x86; the accumulators (6 per vector) stay in registers.
+template <int kBytes, int kVectors>
+__attribute__((always_inline)) inline size_t IncrementalVector(const uint8_t* layers, int count,
+                                                               size_t n, size_t stride,
+                                                               uint8_t* median) {
+  using U = typename Vec<kBytes>::U;
+  using I = typename Vec<kBytes>::I;
+  constexpr size_t kStep = static_cast<size_t>(kBytes) * kVectors;
+  const U k = U{} + static_cast<uint8_t>(LowerMedianRank(count));
+  const U total = U{} + static_cast<uint8_t>(count);
+  const U flip = U{} + static_cast<uint8_t>(0x80);
   size_t t0 = 0;
   for (; t0 + kStep <= n; t0 += kStep) {
-    U8x16 m[kVectors], pred[kVectors], inv_succ[kVectors];
-    I8x16 m_s[kVectors];
-    U8x16 lt[kVectors], gt[kVectors];  // unsigned: counts up to 255 wrap, not overflow
-    for (size_t j = 0; j < kVectors; ++j) {
-      m[j] = Load(median + t0 + 16 * j);
-      m_s[j] = reinterpret_cast<I8x16>(m[j] ^ flip);
-      lt[j] = gt[j] = U8x16{};
-      pred[j] = inv_succ[j] = U8x16{};
+    U m[kVectors], pred[kVectors], inv_succ[kVectors];
+    I m_s[kVectors];
+    U lt[kVectors], gt[kVectors];  // unsigned: counts up to 255 wrap, not overflow
+    for (int j = 0; j < kVectors; ++j) {
+      std::memcpy(&m[j], median + t0 + kBytes * j, kBytes);
+      m_s[j] = reinterpret_cast<I>(m[j] ^ flip);
+      lt[j] = gt[j] = U{};
+      pred[j] = inv_succ[j] = U{};
     }
     const uint8_t* layer = layers + t0;
     for (int l = 0; l < count; ++l, layer += stride) {
-      for (size_t j = 0; j < kVectors; ++j) {
-        const U8x16 x = Load(layer + 16 * j);
-        const I8x16 x_s = reinterpret_cast<I8x16>(x ^ flip);
-        const I8x16 below = x_s < m_s[j];  // -1 where x < m
-        const I8x16 above = x_s > m_s[j];
-        lt[j] -= reinterpret_cast<U8x16>(below);
-        gt[j] -= reinterpret_cast<U8x16>(above);
-        pred[j] = Max(pred[j], x & reinterpret_cast<U8x16>(below));
-        inv_succ[j] = Max(inv_succ[j], ~x & reinterpret_cast<U8x16>(above));  // 255 - min{x > m}
+      __builtin_prefetch(layer + kPrefetchBytes);
+      for (int j = 0; j < kVectors; ++j) {
+        U x;
+        std::memcpy(&x, layer + kBytes * j, kBytes);
+        const I x_s = reinterpret_cast<I>(x ^ flip);
+        const U below = reinterpret_cast<U>(x_s < m_s[j]);  // 255 where x < m
+        const U above = reinterpret_cast<U>(x_s > m_s[j]);
+        lt[j] -= below;
+        gt[j] -= above;
+        const U p = x & below;
+        const U s = ~x & above;  // 255 - x where x > m
+        pred[j] = pred[j] > p ? pred[j] : p;
+        inv_succ[j] = inv_succ[j] > s ? inv_succ[j] : s;  // 255 - min{x > m}
       }
     }
-    for (size_t j = 0; j < kVectors; ++j) {
-      const U8x16 lt_u = lt[j];
-      const U8x16 le_u = total - gt[j];
-      const U8x16 result = k < lt_u ? pred[j] : (k >= le_u ? ~inv_succ[j] : m[j]);
-      Store(median + t0 + 16 * j, result);
+    for (int j = 0; j < kVectors; ++j) {
+      const U le = total - gt[j];
+      const U result = k < lt[j] ? pred[j] : (k >= le ? ~inv_succ[j] : m[j]);
+      std::memcpy(median + t0 + kBytes * j, &result, kBytes);
     }
   }
   return t0;
 }
 
-size_t BitwiseVector(const uint8_t* layers, int count, size_t n, size_t stride, uint8_t* median) {
-  constexpr size_t kBitVectors = 4;  // 3 x 4 registers
-  constexpr size_t kBitStep = 16 * kBitVectors;
-  const U8x16 k = Splat(static_cast<uint8_t>(LowerMedianRank(count)));
-  const U8x16 flip = Splat(0x80);
+// The 8 passes of TemporalMedianBitwise over kVectors x kBytes pixels per
+// step (their layers stay in L1 across the passes).
+template <int kBytes, int kVectors>
+__attribute__((always_inline)) inline size_t BitwiseVector(const uint8_t* layers, int count,
+                                                           size_t n, size_t stride,
+                                                           uint8_t* median) {
+  using U = typename Vec<kBytes>::U;
+  using I = typename Vec<kBytes>::I;
+  constexpr size_t kStep = static_cast<size_t>(kBytes) * kVectors;
+  const U k = U{} + static_cast<uint8_t>(LowerMedianRank(count));
+  const U flip = U{} + static_cast<uint8_t>(0x80);
   size_t t0 = 0;
-  for (; t0 + kBitStep <= n; t0 += kBitStep) {
-    U8x16 prefix[kBitVectors] = {};
+  for (; t0 + kStep <= n; t0 += kStep) {
+    U prefix[kVectors];
+    for (int j = 0; j < kVectors; ++j) prefix[j] = U{};
     for (int b = 7; b >= 0; --b) {
       const uint8_t bit = static_cast<uint8_t>(1u << b);
-      U8x16 cand[kBitVectors];
-      I8x16 cand_s[kBitVectors];
-      U8x16 below[kBitVectors];
-      for (size_t j = 0; j < kBitVectors; ++j) {
+      U cand[kVectors], below[kVectors];
+      I cand_s[kVectors];
+      for (int j = 0; j < kVectors; ++j) {
         cand[j] = prefix[j] | bit;
-        cand_s[j] = reinterpret_cast<I8x16>(cand[j] ^ flip);
-        below[j] = U8x16{};
+        cand_s[j] = reinterpret_cast<I>(cand[j] ^ flip);
+        below[j] = U{};
       }
       const uint8_t* layer = layers + t0;
       for (int l = 0; l < count; ++l, layer += stride) {
-        for (size_t j = 0; j < kBitVectors; ++j) {
-          below[j] -= reinterpret_cast<U8x16>(reinterpret_cast<I8x16>(Load(layer + 16 * j) ^ flip) <
-                                              cand_s[j]);
+        if (b == 7) __builtin_prefetch(layer + kPrefetchBytes);
+        for (int j = 0; j < kVectors; ++j) {
+          U x;
+          std::memcpy(&x, layer + kBytes * j, kBytes);
+          below[j] -= reinterpret_cast<U>(reinterpret_cast<I>(x ^ flip) < cand_s[j]);
         }
       }
-      for (size_t j = 0; j < kBitVectors; ++j) {
-        prefix[j] = below[j] <= k ? cand[j] : prefix[j];
-      }
+      for (int j = 0; j < kVectors; ++j) prefix[j] = below[j] <= k ? cand[j] : prefix[j];
     }
-    for (size_t j = 0; j < kBitVectors; ++j) Store(median + t0 + 16 * j, prefix[j]);
+    for (int j = 0; j < kVectors; ++j) std::memcpy(median + t0 + kBytes * j, &prefix[j], kBytes);
   }
   return t0;
 }
+
+size_t IncrementalBaseline(const uint8_t* layers, int count, size_t n, size_t stride,
+                           uint8_t* median) {
+  return IncrementalVector<16, 2>(layers, count, n, stride, median);
+}
+size_t BitwiseBaseline(const uint8_t* layers, int count, size_t n, size_t stride,
+                       uint8_t* median) {
+  return BitwiseVector<16, 4>(layers, count, n, stride, median);
+}
+
+#ifdef AEROSTACK_AVX2_KERNELS
+__attribute__((target("avx2"))) size_t IncrementalAvx2(const uint8_t* layers, int count, size_t n,
+                                                       size_t stride, uint8_t* median) {
+  return IncrementalVector<32, 2>(layers, count, n, stride, median);
+}
+__attribute__((target("avx2"))) size_t BitwiseAvx2(const uint8_t* layers, int count, size_t n,
+                                                   size_t stride, uint8_t* median) {
+  return BitwiseVector<32, 2>(layers, count, n, stride, median);
+}
 #endif
+#endif
+
+void CheckSimd(MedianSimd simd) {
+  AEROSTACK_CHECK_MSG(simd == MedianSimd::kBaseline || BestMedianSimd() == MedianSimd::kAvx2,
+                      "this CPU (or build) has no AVX2 median kernels");
+}
 
 }  // namespace
 
+MedianSimd BestMedianSimd() {
+#ifdef AEROSTACK_AVX2_KERNELS
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return MedianSimd::kAvx2;
+#endif
+  return MedianSimd::kBaseline;
+}
+
+const char* ToString(MedianSimd simd) {
+  return simd == MedianSimd::kAvx2 ? "avx2" : "baseline";
+}
+
 void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t stride,
-                           uint8_t* median) {
+                           uint8_t* median, MedianSimd simd) {
   CheckArguments(layers, count, median);
+  CheckSimd(simd);
   size_t done = 0;
+#ifdef AEROSTACK_AVX2_KERNELS
+  if (simd == MedianSimd::kAvx2) done = BitwiseAvx2(layers, count, n, stride, median);
+#endif
 #ifdef AEROSTACK_VECTOR_KERNELS
-  done = BitwiseVector(layers, count, n, stride, median);
+  done += BitwiseBaseline(layers + done, count, n - done, stride, median + done);
 #endif
   if (done < n) BitwisePlain(layers + done, count, n - done, stride, median + done);
 }
 
 void TemporalMedianIncremental(const uint8_t* layers, int count, size_t n, size_t stride,
-                               uint8_t* median) {
+                               uint8_t* median, MedianSimd simd) {
   CheckArguments(layers, count, median);
+  CheckSimd(simd);
   size_t done = 0;
+#ifdef AEROSTACK_AVX2_KERNELS
+  if (simd == MedianSimd::kAvx2) done = IncrementalAvx2(layers, count, n, stride, median);
+#endif
 #ifdef AEROSTACK_VECTOR_KERNELS
-  done = IncrementalVector(layers, count, n, stride, median);
+  done += IncrementalBaseline(layers + done, count, n - done, stride, median + done);
 #endif
   if (done < n) IncrementalPlain(layers + done, count, n - done, stride, median + done);
 }

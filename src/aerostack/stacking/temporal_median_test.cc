@@ -22,6 +22,13 @@ std::vector<uint8_t> OracleMedian(const std::vector<uint8_t>& layers, int count,
   return out;
 }
 
+// The vector widths this CPU runs: the baseline and, where present, AVX2.
+std::vector<MedianSimd> SimdVariants() {
+  std::vector<MedianSimd> v = {MedianSimd::kBaseline};
+  if (BestMedianSimd() != MedianSimd::kBaseline) v.push_back(BestMedianSimd());
+  return v;
+}
+
 enum class Pattern { kUniform, kAllEqual, kTwoValues, kExtremes, kNarrow, kSorted };
 
 uint8_t Draw(Pattern p, std::mt19937* rng, size_t pixel, int layer) {
@@ -48,8 +55,9 @@ class MedianPatternTest : public ::testing::TestWithParam<Pattern> {};
 TEST_P(MedianPatternTest, BitwiseAndNaiveEqualNthElementForEveryCount) {
   const unsigned seed = 1234u + static_cast<unsigned>(GetParam());
   std::mt19937 rng(seed);
-  // Sizes below, at and above the vector step (32/64 px) and a tail.
-  for (size_t n : {size_t{1}, size_t{63}, size_t{777}}) {
+  // Sizes below, at and above the vector steps (32/64/128 px) and tails
+  // for each kernel (AVX2, then 16-byte vectors, then plain loops).
+  for (size_t n : {size_t{1}, size_t{63}, size_t{160}, size_t{777}}) {
     const size_t stride = n + 13;
     for (int count : {1, 2, 3, 4, 7, 24, 25, 49, 50, 51, 64, 255}) {
       std::vector<uint8_t> layers(stride * count, 99);
@@ -57,11 +65,15 @@ TEST_P(MedianPatternTest, BitwiseAndNaiveEqualNthElementForEveryCount) {
         for (size_t i = 0; i < n; ++i) layers[l * stride + i] = Draw(GetParam(), &rng, i, l);
       }
       const std::vector<uint8_t> expected = OracleMedian(layers, count, n, stride);
-      std::vector<uint8_t> bitwise(n, 1), naive(n, 2);
-      TemporalMedianBitwise(layers.data(), count, n, stride, bitwise.data());
+      std::vector<uint8_t> naive(n, 2);
       TemporalMedianNaive(layers.data(), count, n, stride, naive.data());
-      EXPECT_EQ(bitwise, expected) << "count " << count << " seed " << seed;
       EXPECT_EQ(naive, expected) << "count " << count << " seed " << seed;
+      for (MedianSimd simd : SimdVariants()) {
+        std::vector<uint8_t> bitwise(n, 1);
+        TemporalMedianBitwise(layers.data(), count, n, stride, bitwise.data(), simd);
+        EXPECT_EQ(bitwise, expected)
+            << "count " << count << " n " << n << " " << ToString(simd) << " seed " << seed;
+      }
     }
   }
 }
@@ -71,21 +83,24 @@ TEST_P(MedianPatternTest, BitwiseAndNaiveEqualNthElementForEveryCount) {
 TEST_P(MedianPatternTest, IncrementalFollowsACircularBufferExactly) {
   const unsigned seed = 99u + static_cast<unsigned>(GetParam());
   std::mt19937 rng(seed);
-  for (size_t n : {size_t{31}, size_t{600}}) {
-    for (int H : {1, 2, 5, 50}) {
-      std::vector<uint8_t> ring(n * H, 0);
-      std::vector<uint8_t> incremental(n, 0);
-      for (int t = 0; t < 3 * H + 7; ++t) {
-        const int slot = t % H;
-        for (size_t i = 0; i < n; ++i) ring[slot * n + i] = Draw(GetParam(), &rng, i, t);
-        const int count = std::min(t + 1, H);
-        if (t == 0) {
-          TemporalMedianBitwise(ring.data(), count, n, n, incremental.data());
-        } else {
-          TemporalMedianIncremental(ring.data(), count, n, n, incremental.data());
+  for (MedianSimd simd : SimdVariants()) {
+    for (size_t n : {size_t{31}, size_t{600}}) {
+      for (int H : {1, 2, 5, 50, 255}) {
+        if (H == 255 && n > 100) continue;  // the oracle is slow
+        std::vector<uint8_t> ring(n * H, 0);
+        std::vector<uint8_t> incremental(n, 0);
+        for (int t = 0; t < 3 * H + 7; ++t) {
+          const int slot = t % H;
+          for (size_t i = 0; i < n; ++i) ring[slot * n + i] = Draw(GetParam(), &rng, i, t);
+          const int count = std::min(t + 1, H);
+          if (t == 0) {
+            TemporalMedianBitwise(ring.data(), count, n, n, incremental.data(), simd);
+          } else {
+            TemporalMedianIncremental(ring.data(), count, n, n, incremental.data(), simd);
+          }
+          ASSERT_EQ(incremental, OracleMedian(ring, count, n, n))
+              << "H " << H << " t " << t << " " << ToString(simd) << " seed " << seed;
         }
-        ASSERT_EQ(incremental, OracleMedian(ring, count, n, n))
-            << "H " << H << " t " << t << " seed " << seed;
       }
     }
   }
@@ -111,17 +126,63 @@ TEST(TemporalMedianTest, LowerMedianRankOfEvenAndOddCounts) {
 TEST(TemporalMedianTest, IncrementalRecoversFromAnAdversarialJump) {
   // Every pixel's buffer changes from all 0 to 0/255 half and half, one layer
   // at a time; ranks move by one per step at every pixel.
-  const int H = 6;
-  const size_t n = 300;
-  std::vector<uint8_t> ring(n * H, 0);
-  std::vector<uint8_t> median(n, 0);
-  TemporalMedianBitwise(ring.data(), H, n, n, median.data());
-  for (int t = 0; t < 2 * H; ++t) {
-    const int slot = t % H;
-    for (size_t i = 0; i < n; ++i) ring[slot * n + i] = (t + i) % 2 ? 255 : 0;
-    TemporalMedianIncremental(ring.data(), H, n, n, median.data());
-    ASSERT_EQ(median, OracleMedian(ring, H, n, n)) << "t " << t;
+  for (MedianSimd simd : SimdVariants()) {
+    for (int H : {6, 50}) {
+      const size_t n = 300;
+      std::vector<uint8_t> ring(n * H, 0);
+      std::vector<uint8_t> median(n, 0);
+      TemporalMedianBitwise(ring.data(), H, n, n, median.data(), simd);
+      for (int t = 0; t < 2 * H; ++t) {
+        const int slot = t % H;
+        for (size_t i = 0; i < n; ++i) ring[slot * n + i] = (t + i) % 2 ? 255 : 0;
+        TemporalMedianIncremental(ring.data(), H, n, n, median.data(), simd);
+        ASSERT_EQ(median, OracleMedian(ring, H, n, n))
+            << "H " << H << " t " << t << " " << ToString(simd);
+      }
+    }
   }
+}
+
+TEST(TemporalMedianTest, IncrementalOnAStackSizedRingWithPaddedUnalignedSlots) {
+  // 100x300 px, H = 50 as in the paper, slots padded to 64 bytes but the
+  // ring starting 1 byte past an alignment boundary; the buffer fills, wraps
+  // and each new layer is the old median +-1 or a jump (the median moves at
+  // most pixels), so every branch of the one-pass update is exercised.
+  const size_t n = 30000, stride = 30016;
+  const int H = 50;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> byte(0, 255), step(-1, 1), kind(0, 3);
+  std::vector<uint8_t> storage(stride * H + 1, 0);
+  uint8_t* ring = storage.data() + 1;
+  std::vector<uint8_t> incremental(n, 0), baseline(n, 0);
+  for (int t = 0; t < H + 12; ++t) {
+    uint8_t* slot = ring + static_cast<size_t>(t % H) * stride;
+    for (size_t i = 0; i < n; ++i) {
+      const int r = kind(rng);
+      slot[i] = static_cast<uint8_t>(
+          r == 0 ? byte(rng) : std::clamp(incremental[i] + step(rng), 0, 255));
+    }
+    const int count = std::min(t + 1, H);
+    if (t == 0) {
+      TemporalMedianBitwise(ring, count, n, stride, incremental.data());
+      TemporalMedianBitwise(ring, count, n, stride, baseline.data(), MedianSimd::kBaseline);
+    } else {
+      TemporalMedianIncremental(ring, count, n, stride, incremental.data());
+      TemporalMedianIncremental(ring, count, n, stride, baseline.data(), MedianSimd::kBaseline);
+    }
+    if (t % 10 == 0 || t >= H - 1) {
+      std::vector<uint8_t> layers(ring, ring + stride * static_cast<size_t>(count));
+      const std::vector<uint8_t> expected = OracleMedian(layers, count, n, stride);
+      ASSERT_EQ(incremental, expected) << "t " << t << " " << ToString(BestMedianSimd());
+      ASSERT_EQ(baseline, expected) << "t " << t;
+    }
+  }
+}
+
+TEST(TemporalMedianTest, AvxIsRejectedWhereTheCpuHasNone) {
+  if (BestMedianSimd() == MedianSimd::kAvx2) GTEST_SKIP() << "this CPU runs AVX2";
+  uint8_t layer = 3, median = 0;
+  EXPECT_ANY_THROW(TemporalMedianIncremental(&layer, 1, 1, 1, &median, MedianSimd::kAvx2));
 }
 
 TEST(TemporalMeanTest, RunningSumMeanIsRoundHalfUpForAllSums) {
