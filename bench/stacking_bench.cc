@@ -285,7 +285,7 @@ int Main(int argc, char** argv) {
   const std::vector<Row> rows = {
       {"accumulation", StackArrangement::kAccumulation, MedianKernel::kAuto, frames},
       {"mean (circular)", StackArrangement::kCircularMean, MedianKernel::kAuto, frames},
-      {std::string("median (circular, ") + ToString(BestMedianSimd()) + ")",
+      {std::string("median (circular, ") + ToString(BestSimdWidth()) + ")",
        StackArrangement::kCircularMedian, MedianKernel::kAuto, frames},
       {"median, 16-byte vectors", StackArrangement::kCircularMedian, MedianKernel::kAutoBaseline,
        frames},

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#include <immintrin.h>
+#define AEROSTACK_AVX2_SAMPLER 1
+#endif
 
 #include "aerostack/stacking/temporal_median.h"
 #include "aerostack/util/error.h"
@@ -54,6 +58,73 @@ void ClipInterval(double x0, double a, double min, double max, double* lo, doubl
   *lo = std::max(*lo, u0);
   *hi = std::min(*hi, u1);
 }
+
+// The bilinear fast path of SampleUpright: out[i] for the positions
+// (X + i dX, Y + i dY) in 16.16 fixed point, i < count, all four neighbours
+// inside the frame.
+void SampleRunPlain(const uint8_t* base, size_t step, int64_t X, int64_t Y, int64_t dX,
+                    int64_t dY, int count, uint8_t* out) {
+  for (int i = 0; i < count; ++i, X += dX, Y += dY) {
+    const int ix = static_cast<int>(X >> 16), iy = static_cast<int>(Y >> 16);
+    const int fx = static_cast<int>((X >> 6) & 1023), fy = static_cast<int>((Y >> 6) & 1023);
+    const uint8_t* p = base + static_cast<size_t>(iy) * step + ix;
+    const int top = p[0] * 1024 + (p[1] - p[0]) * fx;
+    const int bottom = p[step] * 1024 + (p[step + 1] - p[step]) * fx;
+    out[i] = static_cast<uint8_t>((top * 1024 + (bottom - top) * fy + (1 << 19)) >> 20);
+  }
+}
+
+#ifdef AEROSTACK_AVX2_SAMPLER
+// SampleRunPlain for 8 pixels per step (returns the pixels done), the same
+// integer arithmetic in 32-bit lanes, so the same bytes. Two 32-bit gathers
+// per step fetch p[0..3] and p[step..step+3]: the caller guarantees ix + 3 <
+// frame width, and positions, offsets and step below 2^31.
+__attribute__((target("avx2"))) int SampleRunAvx2(const uint8_t* base, size_t step, int64_t X,
+                                                  int64_t Y, int64_t dX, int64_t dY, int count,
+                                                  uint8_t* out) {
+  alignas(32) int32_t x0[8], y0[8];
+  for (int i = 0; i < 8; ++i) {
+    x0[i] = static_cast<int32_t>(X + i * dX);
+    y0[i] = static_cast<int32_t>(Y + i * dY);
+  }
+  __m256i x = _mm256_load_si256(reinterpret_cast<const __m256i*>(x0));
+  __m256i y = _mm256_load_si256(reinterpret_cast<const __m256i*>(y0));
+  const __m256i dx8 = _mm256_set1_epi32(static_cast<int32_t>(8 * dX));
+  const __m256i dy8 = _mm256_set1_epi32(static_cast<int32_t>(8 * dY));
+  const __m256i step_v = _mm256_set1_epi32(static_cast<int32_t>(step));
+  const __m256i mask10 = _mm256_set1_epi32(1023), byte = _mm256_set1_epi32(255);
+  const __m256i half = _mm256_set1_epi32(1 << 19);
+  const int* row0 = reinterpret_cast<const int*>(base);
+  const int* row1 = reinterpret_cast<const int*>(base + step);
+  int done = 0;
+  for (; done + 8 <= count; done += 8) {
+    const __m256i ix = _mm256_srai_epi32(x, 16), iy = _mm256_srai_epi32(y, 16);
+    const __m256i fx = _mm256_and_si256(_mm256_srli_epi32(x, 6), mask10);
+    const __m256i fy = _mm256_and_si256(_mm256_srli_epi32(y, 6), mask10);
+    const __m256i offset = _mm256_add_epi32(_mm256_mullo_epi32(iy, step_v), ix);
+    const __m256i g0 = _mm256_i32gather_epi32(row0, offset, 1);
+    const __m256i g1 = _mm256_i32gather_epi32(row1, offset, 1);
+    const __m256i p00 = _mm256_and_si256(g0, byte);
+    const __m256i p01 = _mm256_and_si256(_mm256_srli_epi32(g0, 8), byte);
+    const __m256i p10 = _mm256_and_si256(g1, byte);
+    const __m256i p11 = _mm256_and_si256(_mm256_srli_epi32(g1, 8), byte);
+    const __m256i top = _mm256_add_epi32(_mm256_slli_epi32(p00, 10),
+                                         _mm256_mullo_epi32(_mm256_sub_epi32(p01, p00), fx));
+    const __m256i bottom = _mm256_add_epi32(_mm256_slli_epi32(p10, 10),
+                                            _mm256_mullo_epi32(_mm256_sub_epi32(p11, p10), fx));
+    const __m256i r = _mm256_srai_epi32(
+        _mm256_add_epi32(_mm256_add_epi32(_mm256_slli_epi32(top, 10), half),
+                         _mm256_mullo_epi32(_mm256_sub_epi32(bottom, top), fy)),
+        20);
+    const __m128i words =
+        _mm_packus_epi32(_mm256_castsi256_si128(r), _mm256_extracti128_si256(r, 1));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + done), _mm_packus_epi16(words, words));
+    x = _mm256_add_epi32(x, dx8);
+    y = _mm256_add_epi32(y, dy8);
+  }
+  return done;
+}
+#endif
 
 }  // namespace
 
@@ -107,8 +178,10 @@ bool InFrameMask(const Affine2& A, cv::Size stack_size, cv::Size frame, cv::Mat*
 }
 
 bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat* layer,
-                   std::vector<int>* rows) {
+                   std::vector<int>* rows, SimdWidth simd) {
   AEROSTACK_CHECK(gray.type() == CV_8UC1 && !gray.empty() && layer->type() == CV_8UC1);
+  AEROSTACK_CHECK_MSG(simd == SimdWidth::kBaseline || BestSimdWidth() == SimdWidth::kAvx2,
+                      "this CPU (or build) has no AVX2 sampler");
   const int width = layer->cols, length = layer->rows;
   const Affine2 M = OpenCvMapFromBoxConvention(image_from_stack);
   const int W = gray.cols, H = gray.rows;
@@ -117,6 +190,10 @@ bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat
   const int64_t dX = std::llround(M(0, 0) * 65536.0), dY = std::llround(M(1, 0) * 65536.0);
   const uint8_t* base = gray.ptr<uint8_t>(0);
   const size_t step = gray.step[0];
+  // The AVX2 run keeps positions (< 2^15 px in 16.16) and offsets in int32.
+  const bool use_avx2 = simd == SimdWidth::kAvx2 && W < (1 << 15) && H < (1 << 15) &&
+                        step * static_cast<size_t>(H) < (size_t{1} << 31);
+  (void)use_avx2;
   // Bilinear with 127 for neighbours outside the frame (BORDER_CONSTANT).
   auto careful = [&](double x, double y) -> uint8_t {
     if (!(x > -1 && x < W && y > -1 && y < H)) return kOutsideFill;
@@ -147,18 +224,33 @@ bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat
     if (!(lo <= hi) || u_hi < u_lo) u_hi = u_lo = in_hi;
     std::fill(out, out + in_lo, kOutsideFill);
     for (int u = in_lo; u < u_lo; ++u) out[u] = careful(x0 + M(0, 0) * u, y0 + M(1, 0) * u);
-    int64_t X = 0, Y = 0;
     if (u_lo < u_hi) {  // inside the frame, so the fixed-point values are small
-      X = std::llround((x0 + M(0, 0) * u_lo) * 65536.0);
-      Y = std::llround((y0 + M(1, 0) * u_lo) * 65536.0);
-    }
-    for (int u = u_lo; u < u_hi; ++u, X += dX, Y += dY) {
-      const int ix = static_cast<int>(X >> 16), iy = static_cast<int>(Y >> 16);
-      const int fx = static_cast<int>((X >> 6) & 1023), fy = static_cast<int>((Y >> 6) & 1023);
-      const uint8_t* p = base + static_cast<size_t>(iy) * step + ix;
-      const int top = p[0] * 1024 + (p[1] - p[0]) * fx;
-      const int bottom = p[step] * 1024 + (p[step + 1] - p[step]) * fx;
-      out[u] = static_cast<uint8_t>((top * 1024 + (bottom - top) * fy + (1 << 19)) >> 20);
+      int64_t X = std::llround((x0 + M(0, 0) * u_lo) * 65536.0);
+      int64_t Y = std::llround((y0 + M(1, 0) * u_lo) * 65536.0);
+      int u = u_lo;
+#ifdef AEROSTACK_AVX2_SAMPLER
+      if (use_avx2) {
+        // The sub-run whose 32-bit gathers stay inside the row: ix + 3 < W.
+        double glo = 0, ghi = width;
+        ClipInterval(x0, M(0, 0), 0.05, W - 3.05, &glo, &ghi);
+        ClipInterval(y0, M(1, 0), 0.05, H - 1.05, &glo, &ghi);
+        const int g_lo = std::clamp(static_cast<int>(std::clamp(std::ceil(glo), -1.0, w)) + 1,
+                                    u_lo, u_hi);
+        const int g_hi = std::clamp(static_cast<int>(std::clamp(std::floor(ghi), 0.0, w + 1)) - 1,
+                                    u_lo, u_hi);
+        if (glo <= ghi && g_lo + 8 <= g_hi) {
+          SampleRunPlain(base, step, X, Y, dX, dY, g_lo - u, out + u);
+          X += (g_lo - u) * dX;
+          Y += (g_lo - u) * dY;
+          u = g_lo;
+          const int done = SampleRunAvx2(base, step, X, Y, dX, dY, g_hi - u, out + u);
+          X += done * dX;
+          Y += done * dY;
+          u += done;
+        }
+      }
+#endif
+      SampleRunPlain(base, step, X, Y, dX, dY, u_hi - u, out + u);
     }
     for (int u = u_hi; u < in_hi; ++u) out[u] = careful(x0 + M(0, 0) * u, y0 + M(1, 0) * u);
     std::fill(out + in_hi, out + width, kOutsideFill);
@@ -315,8 +407,8 @@ cv::Mat ImageStack::Stacked() {
       if (kernel_ == MedianKernel::kNaive) {
         TemporalMedianNaive(ring_base_, h, n_, slot_stride_, median_state_.data());
       } else {
-        const MedianSimd simd =
-            kernel_ == MedianKernel::kAutoBaseline ? MedianSimd::kBaseline : BestMedianSimd();
+        const SimdWidth simd =
+            kernel_ == MedianKernel::kAutoBaseline ? SimdWidth::kBaseline : BestSimdWidth();
         if (kernel_ != MedianKernel::kBitwise && median_state_ok_ &&
             stacked_at_ + 1 == layers_added_) {
           TemporalMedianIncremental(ring_base_, h, n_, slot_stride_, median_state_.data(), simd);
@@ -345,8 +437,11 @@ cv::Mat ImageStack::StackedValid() {
   if (valid_.data == all_valid_.data) valid_.release();
   cv::Mat& out = Writable(&valid_);
   uint8_t* dst = out.ptr<uint8_t>(0);
-  const uint32_t h = static_cast<uint32_t>(height());
-  for (size_t i = 0; i < n_; ++i) dst[i] = 2 * (h - outside_count_[i]) > h ? 255 : 0;
+  // 2 (h - outside) > h, i.e. outside <= (h - 1) / 2; a plain loop over
+  // locals that the compiler vectorises.
+  const uint32_t max_outside = (static_cast<uint32_t>(height()) - 1) / 2;
+  const uint32_t* outside = outside_count_.data();
+  for (size_t i = 0; i < n_; ++i) dst[i] = outside[i] <= max_outside ? 255 : 0;
   return valid_;
 }
 

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "aerostack/geometry/homography.h"
+#include "aerostack/stacking/temporal_median.h"
 
 namespace aerostack {
 
@@ -143,8 +144,9 @@ bool InFrameMask(const Affine2& image_from_stack, cv::Size stack_size, cv::Size 
 // BORDER_CONSTANT 127) but with exact 127 for every pixel whose centre is
 // outside the frame and 1/1024 px weights. *rows as from InFrameRows();
 // returns whether the whole area is inside.
+// simd = kAvx2 samples 8 pixels per step with gathers (same bytes).
 bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat* layer,
-                   std::vector<int>* rows);
+                   std::vector<int>* rows, SimdWidth simd = BestSimdWidth());
 
 // Sampling map for cv::warpAffine(..., WARP_INVERSE_MAP): OpenCV puts pixel
 // centres at integers, the Box convention at +1/2.

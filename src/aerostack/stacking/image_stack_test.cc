@@ -219,9 +219,13 @@ TEST(ImageStackTest, SamplingMatchesOpenCvWarpAffine) {
         trial < 4 ? cv::Point2d(100.25, 75.5) : cv::Point2d(cx(rng), cy(rng));
     const double a = trial == 0 ? 0.0 : (trial == 1 ? M_PI / 2 : angle(rng));
     const Affine2 A = ImageFromUprightPatch(centre, a, 30, 90);
-    cv::Mat mine(90, 30, CV_8UC1), reference;
-    std::vector<int> rows;
+    cv::Mat mine(90, 30, CV_8UC1), reference, baseline(90, 30, CV_8UC1);
+    std::vector<int> rows, baseline_rows;
     const bool all_inside = SampleUpright(frame, A, &mine, &rows);
+    // The 16-byte path (plain loops) gives the same bytes as the AVX2 one.
+    SampleUpright(frame, A, &baseline, &baseline_rows, SimdWidth::kBaseline);
+    ASSERT_TRUE(Equal(mine, baseline)) << "trial " << trial;
+    ASSERT_EQ(rows, baseline_rows);
     cv::warpAffine(frame, reference, cv::Mat(OpenCvMapFromBoxConvention(A)), mine.size(),
                    cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
                    cv::Scalar(kOutsideFill));
@@ -242,6 +246,32 @@ TEST(ImageStackTest, SamplingMatchesOpenCvWarpAffine) {
     }
   }
   EXPECT_GT(compared, 30000);
+}
+
+// The vector sampler reads 4 bytes per neighbour row: on a frame that is a
+// view into a larger image (rows not contiguous) and on frames whose width
+// is close to the stack's, it must read nothing outside the view and give
+// the plain loops' bytes (AddressSanitizer checks the reads of the copy).
+TEST(ImageStackTest, VectorSamplerEqualsPlainOnViewsAndNarrowFrames) {
+  std::mt19937 rng(21);
+  const cv::Mat big = RandomLayer(&rng, 300, 200);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), offset(-3, 3);
+  for (const cv::Size size : {cv::Size(120, 90), cv::Size(37, 200), cv::Size(300, 11)}) {
+    const cv::Mat view = big(cv::Rect(300 - size.width, 200 - size.height, size.width,
+                                      size.height));
+    const cv::Mat copy = view.clone();  // exact size: an over-read leaves the heap block
+    for (int trial = 0; trial < 40; ++trial) {
+      const cv::Point2d centre(size.width / 2.0 + offset(rng), size.height / 2.0 + offset(rng));
+      const Affine2 A = ImageFromUprightPatch(centre, angle(rng), 40, 120);
+      cv::Mat fast(120, 40, CV_8UC1), plain(120, 40, CV_8UC1), fast_copy(120, 40, CV_8UC1);
+      std::vector<int> rows;
+      SampleUpright(view, A, &fast, &rows);
+      SampleUpright(copy, A, &fast_copy, &rows);
+      SampleUpright(view, A, &plain, &rows, SimdWidth::kBaseline);
+      ASSERT_TRUE(Equal(fast, plain)) << size << " trial " << trial;
+      ASSERT_TRUE(Equal(fast_copy, plain)) << size << " trial " << trial;
+    }
+  }
 }
 
 TEST(ImageStackTest, InFrameMaskMatchesPixelCentres) {

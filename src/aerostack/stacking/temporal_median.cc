@@ -236,32 +236,32 @@ __attribute__((target("avx2"))) size_t BitwiseAvx2(const uint8_t* layers, int co
 #endif
 #endif
 
-void CheckSimd(MedianSimd simd) {
-  AEROSTACK_CHECK_MSG(simd == MedianSimd::kBaseline || BestMedianSimd() == MedianSimd::kAvx2,
+void CheckSimd(SimdWidth simd) {
+  AEROSTACK_CHECK_MSG(simd == SimdWidth::kBaseline || BestSimdWidth() == SimdWidth::kAvx2,
                       "this CPU (or build) has no AVX2 median kernels");
 }
 
 }  // namespace
 
-MedianSimd BestMedianSimd() {
+SimdWidth BestSimdWidth() {
 #ifdef AEROSTACK_AVX2_KERNELS
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return MedianSimd::kAvx2;
+  if (avx2) return SimdWidth::kAvx2;
 #endif
-  return MedianSimd::kBaseline;
+  return SimdWidth::kBaseline;
 }
 
-const char* ToString(MedianSimd simd) {
-  return simd == MedianSimd::kAvx2 ? "avx2" : "baseline";
+const char* ToString(SimdWidth simd) {
+  return simd == SimdWidth::kAvx2 ? "avx2" : "baseline";
 }
 
 void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t stride,
-                           uint8_t* median, MedianSimd simd) {
+                           uint8_t* median, SimdWidth simd) {
   CheckArguments(layers, count, median);
   CheckSimd(simd);
   size_t done = 0;
 #ifdef AEROSTACK_AVX2_KERNELS
-  if (simd == MedianSimd::kAvx2) done = BitwiseAvx2(layers, count, n, stride, median);
+  if (simd == SimdWidth::kAvx2) done = BitwiseAvx2(layers, count, n, stride, median);
 #endif
 #ifdef AEROSTACK_VECTOR_KERNELS
   done += BitwiseBaseline(layers + done, count, n - done, stride, median + done);
@@ -270,12 +270,12 @@ void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t st
 }
 
 void TemporalMedianIncremental(const uint8_t* layers, int count, size_t n, size_t stride,
-                               uint8_t* median, MedianSimd simd) {
+                               uint8_t* median, SimdWidth simd) {
   CheckArguments(layers, count, median);
   CheckSimd(simd);
   size_t done = 0;
 #ifdef AEROSTACK_AVX2_KERNELS
-  if (simd == MedianSimd::kAvx2) done = IncrementalAvx2(layers, count, n, stride, median);
+  if (simd == SimdWidth::kAvx2) done = IncrementalAvx2(layers, count, n, stride, median);
 #endif
 #ifdef AEROSTACK_VECTOR_KERNELS
   done += IncrementalBaseline(layers + done, count, n - done, stride, median + done);

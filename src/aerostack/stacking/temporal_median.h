@@ -39,7 +39,7 @@
 // not do for plain per-tile arrays (measured 1.5-2x slower): 16 uint8 lanes
 // in the build's baseline (SSE4.2 / NEON) and, on x86 CPUs that have it, 32
 // lanes compiled for AVX2 in separate functions chosen at run time
-// (MedianSimd; about 2x faster per byte). Each layer loop prefetches 256
+// (SimdWidth; about 2x faster per byte). Each layer loop prefetches 256
 // bytes ahead in every layer: the kernels walk `count` layers in lock step,
 // more streams than the hardware prefetcher tracks. Plain uint8 loops handle
 // the pixels left over (n not a multiple of 32/64) and compilers without
@@ -55,20 +55,20 @@ namespace aerostack {
 // Rank of the lower median of `count` values.
 inline int LowerMedianRank(int count) { return (count - 1) / 2; }
 
-// Vector width of the fast kernels: kBaseline = 16-byte vectors of the
-// build's instruction set, kAvx2 = 32-byte AVX2 vectors (x86 only, needs a
-// CPU with AVX2). The result is the same; kBaseline exists for tests and
-// benchmarks.
-enum class MedianSimd { kBaseline, kAvx2 };
-const char* ToString(MedianSimd simd);  // "baseline", "avx2"
+// Vector width of the fast kernels (here and in SampleUpright): kBaseline =
+// 16-byte vectors of the build's instruction set, kAvx2 = 32-byte AVX2
+// vectors (x86 only, needs a CPU with AVX2). The result is the same;
+// kBaseline exists for tests and benchmarks.
+enum class SimdWidth { kBaseline, kAvx2 };
+const char* ToString(SimdWidth simd);  // "baseline", "avx2"
 // kAvx2 where this build and CPU support it, else kBaseline.
-MedianSimd BestMedianSimd();
+SimdWidth BestSimdWidth();
 
-// Asking for kAvx2 where BestMedianSimd() is kBaseline throws.
+// Asking for kAvx2 where BestSimdWidth() is kBaseline throws.
 void TemporalMedianBitwise(const uint8_t* layers, int count, size_t n, size_t stride,
-                           uint8_t* median, MedianSimd simd = BestMedianSimd());
+                           uint8_t* median, SimdWidth simd = BestSimdWidth());
 void TemporalMedianIncremental(const uint8_t* layers, int count, size_t n, size_t stride,
-                               uint8_t* median, MedianSimd simd = BestMedianSimd());
+                               uint8_t* median, SimdWidth simd = BestSimdWidth());
 void TemporalMedianNaive(const uint8_t* layers, int count, size_t n, size_t stride,
                          uint8_t* median);
 

@@ -23,9 +23,9 @@ std::vector<uint8_t> OracleMedian(const std::vector<uint8_t>& layers, int count,
 }
 
 // The vector widths this CPU runs: the baseline and, where present, AVX2.
-std::vector<MedianSimd> SimdVariants() {
-  std::vector<MedianSimd> v = {MedianSimd::kBaseline};
-  if (BestMedianSimd() != MedianSimd::kBaseline) v.push_back(BestMedianSimd());
+std::vector<SimdWidth> SimdVariants() {
+  std::vector<SimdWidth> v = {SimdWidth::kBaseline};
+  if (BestSimdWidth() != SimdWidth::kBaseline) v.push_back(BestSimdWidth());
   return v;
 }
 
@@ -68,7 +68,7 @@ TEST_P(MedianPatternTest, BitwiseAndNaiveEqualNthElementForEveryCount) {
       std::vector<uint8_t> naive(n, 2);
       TemporalMedianNaive(layers.data(), count, n, stride, naive.data());
       EXPECT_EQ(naive, expected) << "count " << count << " seed " << seed;
-      for (MedianSimd simd : SimdVariants()) {
+      for (SimdWidth simd : SimdVariants()) {
         std::vector<uint8_t> bitwise(n, 1);
         TemporalMedianBitwise(layers.data(), count, n, stride, bitwise.data(), simd);
         EXPECT_EQ(bitwise, expected)
@@ -83,7 +83,7 @@ TEST_P(MedianPatternTest, BitwiseAndNaiveEqualNthElementForEveryCount) {
 TEST_P(MedianPatternTest, IncrementalFollowsACircularBufferExactly) {
   const unsigned seed = 99u + static_cast<unsigned>(GetParam());
   std::mt19937 rng(seed);
-  for (MedianSimd simd : SimdVariants()) {
+  for (SimdWidth simd : SimdVariants()) {
     for (size_t n : {size_t{31}, size_t{600}}) {
       for (int H : {1, 2, 5, 50, 255}) {
         if (H == 255 && n > 100) continue;  // the oracle is slow
@@ -126,7 +126,7 @@ TEST(TemporalMedianTest, LowerMedianRankOfEvenAndOddCounts) {
 TEST(TemporalMedianTest, IncrementalRecoversFromAnAdversarialJump) {
   // Every pixel's buffer changes from all 0 to 0/255 half and half, one layer
   // at a time; ranks move by one per step at every pixel.
-  for (MedianSimd simd : SimdVariants()) {
+  for (SimdWidth simd : SimdVariants()) {
     for (int H : {6, 50}) {
       const size_t n = 300;
       std::vector<uint8_t> ring(n * H, 0);
@@ -165,24 +165,24 @@ TEST(TemporalMedianTest, IncrementalOnAStackSizedRingWithPaddedUnalignedSlots) {
     const int count = std::min(t + 1, H);
     if (t == 0) {
       TemporalMedianBitwise(ring, count, n, stride, incremental.data());
-      TemporalMedianBitwise(ring, count, n, stride, baseline.data(), MedianSimd::kBaseline);
+      TemporalMedianBitwise(ring, count, n, stride, baseline.data(), SimdWidth::kBaseline);
     } else {
       TemporalMedianIncremental(ring, count, n, stride, incremental.data());
-      TemporalMedianIncremental(ring, count, n, stride, baseline.data(), MedianSimd::kBaseline);
+      TemporalMedianIncremental(ring, count, n, stride, baseline.data(), SimdWidth::kBaseline);
     }
     if (t % 10 == 0 || t >= H - 1) {
       std::vector<uint8_t> layers(ring, ring + stride * static_cast<size_t>(count));
       const std::vector<uint8_t> expected = OracleMedian(layers, count, n, stride);
-      ASSERT_EQ(incremental, expected) << "t " << t << " " << ToString(BestMedianSimd());
+      ASSERT_EQ(incremental, expected) << "t " << t << " " << ToString(BestSimdWidth());
       ASSERT_EQ(baseline, expected) << "t " << t;
     }
   }
 }
 
 TEST(TemporalMedianTest, AvxIsRejectedWhereTheCpuHasNone) {
-  if (BestMedianSimd() == MedianSimd::kAvx2) GTEST_SKIP() << "this CPU runs AVX2";
+  if (BestSimdWidth() == SimdWidth::kAvx2) GTEST_SKIP() << "this CPU runs AVX2";
   uint8_t layer = 3, median = 0;
-  EXPECT_ANY_THROW(TemporalMedianIncremental(&layer, 1, 1, 1, &median, MedianSimd::kAvx2));
+  EXPECT_ANY_THROW(TemporalMedianIncremental(&layer, 1, 1, 1, &median, SimdWidth::kAvx2));
 }
 
 TEST(TemporalMeanTest, RunningSumMeanIsRoundHalfUpForAllSums) {
