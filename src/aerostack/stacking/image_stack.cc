@@ -75,11 +75,11 @@ void SampleRunPlain(const uint8_t* base, size_t step, int64_t X, int64_t Y, int6
 }
 
 #ifdef AEROSTACK_AVX2_SAMPLER
-// SampleRunPlain for 8 pixels per step (returns the pixels done), the same
-// integer arithmetic in 32-bit lanes, so the same bytes. Two 32-bit gathers
-// per step fetch p[0..3] and p[step..step+3]: the caller guarantees ix + 3 <
-// frame width, and positions, offsets and step below 2^31.
-__attribute__((target("avx2"))) int SampleRunAvx2(const uint8_t* base, size_t step, int64_t X,
+// SampleRunPlain for 8 pixels per step, the same integer arithmetic in
+// 32-bit lanes, so the same bytes. Two 32-bit gathers per step fetch p[0..3]
+// and p[step..step+3] (masked in the last step): the caller guarantees ix + 3
+// < frame width, and positions, offsets and step below 2^31.
+__attribute__((target("avx2"))) void SampleRunAvx2(const uint8_t* base, size_t step, int64_t X,
                                                   int64_t Y, int64_t dX, int64_t dY, int count,
                                                   uint8_t* out) {
   alignas(32) int32_t x0[8], y0[8];
@@ -96,14 +96,18 @@ __attribute__((target("avx2"))) int SampleRunAvx2(const uint8_t* base, size_t st
   const __m256i half = _mm256_set1_epi32(1 << 19);
   const int* row0 = reinterpret_cast<const int*>(base);
   const int* row1 = reinterpret_cast<const int*>(base + step);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   int done = 0;
-  for (; done + 8 <= count; done += 8) {
+  for (; done < count; done += 8) {
+    // The last step gathers only the lanes below count (the others read 0).
+    const __m256i active = _mm256_cmpgt_epi32(_mm256_set1_epi32(count - done), lane);
     const __m256i ix = _mm256_srai_epi32(x, 16), iy = _mm256_srai_epi32(y, 16);
     const __m256i fx = _mm256_and_si256(_mm256_srli_epi32(x, 6), mask10);
     const __m256i fy = _mm256_and_si256(_mm256_srli_epi32(y, 6), mask10);
     const __m256i offset = _mm256_add_epi32(_mm256_mullo_epi32(iy, step_v), ix);
-    const __m256i g0 = _mm256_i32gather_epi32(row0, offset, 1);
-    const __m256i g1 = _mm256_i32gather_epi32(row1, offset, 1);
+    const __m256i zero = _mm256_setzero_si256();
+    const __m256i g0 = _mm256_mask_i32gather_epi32(zero, row0, offset, active, 1);
+    const __m256i g1 = _mm256_mask_i32gather_epi32(zero, row1, offset, active, 1);
     const __m256i p00 = _mm256_and_si256(g0, byte);
     const __m256i p01 = _mm256_and_si256(_mm256_srli_epi32(g0, 8), byte);
     const __m256i p10 = _mm256_and_si256(g1, byte);
@@ -118,11 +122,17 @@ __attribute__((target("avx2"))) int SampleRunAvx2(const uint8_t* base, size_t st
         20);
     const __m128i words =
         _mm_packus_epi32(_mm256_castsi256_si128(r), _mm256_extracti128_si256(r, 1));
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + done), _mm_packus_epi16(words, words));
+    const __m128i bytes = _mm_packus_epi16(words, words);
+    if (done + 8 <= count) {
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + done), bytes);
+    } else {
+      alignas(16) uint8_t last[16];
+      _mm_store_si128(reinterpret_cast<__m128i*>(last), bytes);
+      std::memcpy(out + done, last, static_cast<size_t>(count - done));
+    }
     x = _mm256_add_epi32(x, dx8);
     y = _mm256_add_epi32(y, dy8);
   }
-  return done;
 }
 #endif
 
@@ -242,11 +252,10 @@ bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat
           SampleRunPlain(base, step, X, Y, dX, dY, g_lo - u, out + u);
           X += (g_lo - u) * dX;
           Y += (g_lo - u) * dY;
-          u = g_lo;
-          const int done = SampleRunAvx2(base, step, X, Y, dX, dY, g_hi - u, out + u);
-          X += done * dX;
-          Y += done * dY;
-          u += done;
+          SampleRunAvx2(base, step, X, Y, dX, dY, g_hi - g_lo, out + g_lo);
+          X += (g_hi - g_lo) * dX;
+          Y += (g_hi - g_lo) * dY;
+          u = g_hi;
         }
       }
 #endif
@@ -437,11 +446,12 @@ cv::Mat ImageStack::StackedValid() {
   if (valid_.data == all_valid_.data) valid_.release();
   cv::Mat& out = Writable(&valid_);
   uint8_t* dst = out.ptr<uint8_t>(0);
-  // 2 (h - outside) > h, i.e. outside <= (h - 1) / 2; a plain loop over
-  // locals that the compiler vectorises.
+  // 2 (h - outside) > h, i.e. outside <= (h - 1) / 2; a loop over locals
+  // only (a uint8 store could alias n_), which the compiler vectorises.
   const uint32_t max_outside = (static_cast<uint32_t>(height()) - 1) / 2;
   const uint32_t* outside = outside_count_.data();
-  for (size_t i = 0; i < n_; ++i) dst[i] = outside[i] <= max_outside ? 255 : 0;
+  const size_t n = n_;
+  for (size_t i = 0; i < n; ++i) dst[i] = outside[i] <= max_outside ? 255 : 0;
   return valid_;
 }
 

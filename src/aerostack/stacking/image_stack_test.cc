@@ -8,6 +8,11 @@
 #include <random>
 #include <vector>
 
+#if defined(__unix__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
+
 namespace aerostack {
 namespace {
 
@@ -248,29 +253,48 @@ TEST(ImageStackTest, SamplingMatchesOpenCvWarpAffine) {
   EXPECT_GT(compared, 30000);
 }
 
-// The vector sampler reads 4 bytes per neighbour row: on a frame that is a
-// view into a larger image (rows not contiguous) and on frames whose width
-// is close to the stack's, it must read nothing outside the view and give
-// the plain loops' bytes (AddressSanitizer checks the reads of the copy).
+// The vector sampler reads 4 bytes per neighbour row. On a frame that is a
+// view into a larger image (rows not contiguous), on narrow frames and on a
+// frame whose last byte ends a page followed by an inaccessible page (an
+// over-read past the frame crashes the test), it gives the plain loops'
+// bytes.
 TEST(ImageStackTest, VectorSamplerEqualsPlainOnViewsAndNarrowFrames) {
   std::mt19937 rng(21);
   const cv::Mat big = RandomLayer(&rng, 300, 200);
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI), offset(-3, 3);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), offset(-15, 15);
   for (const cv::Size size : {cv::Size(120, 90), cv::Size(37, 200), cv::Size(300, 11)}) {
-    const cv::Mat view = big(cv::Rect(300 - size.width, 200 - size.height, size.width,
-                                      size.height));
-    const cv::Mat copy = view.clone();  // exact size: an over-read leaves the heap block
+    const cv::Mat view =
+        big(cv::Rect(300 - size.width, 200 - size.height, size.width, size.height));
+    cv::Mat guarded = view.clone();
+#if defined(__unix__)
+    const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
+    const size_t bytes = view.total(), pages = (bytes + page - 1) / page;
+    void* mem = mmap(nullptr, (pages + 1) * page, PROT_READ | PROT_WRITE,
+                     MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    ASSERT_NE(mem, MAP_FAILED);
+    ASSERT_EQ(mprotect(static_cast<uint8_t*>(mem) + pages * page, page, PROT_NONE), 0);
+    uint8_t* data = static_cast<uint8_t*>(mem) + pages * page - bytes;
+    guarded = cv::Mat(size, CV_8UC1, data);
+    view.copyTo(guarded);
+#endif
     for (int trial = 0; trial < 40; ++trial) {
-      const cv::Point2d centre(size.width / 2.0 + offset(rng), size.height / 2.0 + offset(rng));
+      // Odd trials: around the bottom-right corner, the last bytes of the frame.
+      const cv::Point2d centre =
+          trial % 2 ? cv::Point2d(size.width - 20 + offset(rng), size.height - 20 + offset(rng))
+                    : cv::Point2d(size.width / 2.0 + offset(rng), size.height / 2.0 + offset(rng));
       const Affine2 A = ImageFromUprightPatch(centre, angle(rng), 40, 120);
-      cv::Mat fast(120, 40, CV_8UC1), plain(120, 40, CV_8UC1), fast_copy(120, 40, CV_8UC1);
+      cv::Mat fast(120, 40, CV_8UC1), plain(120, 40, CV_8UC1), fast_guarded(120, 40, CV_8UC1);
       std::vector<int> rows;
       SampleUpright(view, A, &fast, &rows);
-      SampleUpright(copy, A, &fast_copy, &rows);
+      SampleUpright(guarded, A, &fast_guarded, &rows);
       SampleUpright(view, A, &plain, &rows, SimdWidth::kBaseline);
       ASSERT_TRUE(Equal(fast, plain)) << size << " trial " << trial;
-      ASSERT_TRUE(Equal(fast_copy, plain)) << size << " trial " << trial;
+      ASSERT_TRUE(Equal(fast_guarded, plain)) << size << " trial " << trial;
     }
+#if defined(__unix__)
+    guarded.release();
+    munmap(mem, (pages + 1) * page);
+#endif
   }
 }
 
