@@ -27,7 +27,8 @@
 // Sampling is our own bilinear affine sampler (SampleUpright), equivalent to
 // cv::warpAffine(INTER_LINEAR, BORDER_CONSTANT 127) within 2 grey values on
 // smooth images (tested), with 16.16 fixed-point positions; it also yields the
-// in-frame runs, so cut layers need no per-pixel mask.
+// in-frame runs, so cut layers need no per-pixel mask. On x86 CPUs with AVX2
+// it samples 8 pixels per step with gathers (same bytes as the plain loop).
 #pragma once
 
 #include <cstdint>

@@ -146,8 +146,8 @@ TEST(TemporalMedianTest, IncrementalRecoversFromAnAdversarialJump) {
 TEST(TemporalMedianTest, IncrementalOnAStackSizedRingWithPaddedUnalignedSlots) {
   // 100x300 px, H = 50 as in the paper, slots padded to 64 bytes but the
   // ring starting 1 byte past an alignment boundary; the buffer fills, wraps
-  // and each new layer is the old median +-1 or a jump (the median moves at
-  // most pixels), so every branch of the one-pass update is exercised.
+  // and each new value is the current median -1, +0 or +1 (3 in 4) or a
+  // random byte, so the median stays, steps down and steps up at many pixels.
   const size_t n = 30000, stride = 30016;
   const int H = 50;
   std::mt19937 rng(7);
