@@ -192,10 +192,35 @@ TEST_F(CliTest, SimulateDetectEvalRoundTrip) {
   std::ifstream json(dir_ + "/m.json");
   std::stringstream ss;
   ss << json.rdbuf();
-  for (const char* key : {"\"tp\"", "\"fp\"", "\"fn\"", "\"precision\"", "\"recall\"", "\"f_score\"",
-                          "\"n_moda\"", "\"n_modp\""}) {
+  for (const char* key : {"\"tp\"", "\"fp\"", "\"fn\"", "\"precision\"", "\"recall\"",
+                          "\"f_score\"", "\"n_moda\"", "\"n_modp\"", "\"merged\""}) {
     EXPECT_THAT(ss.str(), HasSubstr(key));
   }
+  EXPECT_THAT(eval.out, HasSubstr("merged"));
+}
+
+TEST_F(CliTest, ExperimentRunsResumesAndPrintsItsTable) {
+  const std::string toml = dir_ + "/e.toml";
+  std::ofstream(toml) << "output_dir = \"" << dir_ << "/out\"\nthreads = 1\n"
+                      << "[[sequence]]\npreset = \"urban\"\nframes = 30\nseed = 1\n"
+                      << "width = 320\nheight = 240\n"
+                      << "[grid]\n\"pipeline.stacking\" = [\"off\", \"median\"]\n"
+                      << "[[table]]\nrows = \"preset\"\ncolumns = \"pipeline.stacking\"\n"
+                      << "baseline = \"pipeline.stacking=off\"\n";
+  ExpectCleanError(Aerostack("experiment " + toml + " --table"), "no results file");
+  const CommandOutput run = Aerostack("experiment " + toml);
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_THAT(run.out, HasSubstr("cells 2: 2 run now"));
+  EXPECT_THAT(run.out, HasSubstr("| preset | sequences | off | median |"));
+  EXPECT_THAT(run.out, HasSubstr("| urban | 1 | "));
+  EXPECT_THAT(run.out, HasSubstr("/1) |"));  // median compared with off on the one sequence
+  const CommandOutput table = Aerostack("experiment " + toml + " --table");
+  EXPECT_EQ(table.exit_code, 0) << table.out;
+  EXPECT_THAT(table.out, Not(HasSubstr("cells")));
+  const size_t start = run.out.find("| preset");
+  ASSERT_NE(start, std::string::npos);
+  EXPECT_THAT(table.out, HasSubstr(run.out.substr(start, run.out.find('\n', start) - start)));
+  EXPECT_THAT(Aerostack("experiment " + toml).out, HasSubstr("0 run now, 2 already done"));
 }
 
 TEST_F(CliTest, SigintKeepsEveryFinishedFrame) {

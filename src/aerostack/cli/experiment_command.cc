@@ -2,7 +2,9 @@
 // Fig. 11) as a command. Runs the pipeline for every cell of the grid in
 // CONFIG (format: evaluation/experiment.h) on worker threads, resumably
 // (finished cells in OUTPUT_DIR/results.csv are skipped), then draws the
-// Fig. 11-style plots through gnuplot.
+// Fig. 11-style plots through gnuplot and prints the [[table]]s (also in
+// OUTPUT_DIR/tables.md). `--table` only prints the tables of the stored
+// results (read-only, so it may run beside a sweep in progress).
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -30,6 +32,7 @@ namespace fs = std::filesystem;
 struct ExperimentFlags {
   std::string config;
   std::optional<int> threads;
+  bool table = false;
 };
 
 // Option sets for one cell: everything `detect` knows plus the simulator's.
@@ -89,11 +92,18 @@ CommandRun SetUp(CLI::App* sub) {
   auto f = std::make_shared<ExperimentFlags>();
   sub->add_option("config", f->config, "experiment TOML (see evaluation/experiment.h)")->required();
   sub->add_option("--threads", f->threads, "worker threads (overrides the file; 0 = all cores)");
+  sub->add_flag("--table", f->table,
+                "print the [[table]]s of the stored results (markdown) and run nothing");
   return [f] {
     const Experiment ex = ReadExperiment(f->config);
     {
       CellOptions scratch;
       ValidateExperiment(ex, scratch.Sets());
+    }
+    if (f->table) {
+      const std::string path = (fs::path(ex.output_dir) / "results.csv").string();
+      std::fputs(FormatExperimentTables(ex, ReadResults(path, ex.AxisNames())).c_str(), stdout);
+      return 0;
     }
     std::error_code ec;
     fs::create_directories(ex.output_dir, ec);
@@ -138,6 +148,7 @@ CommandRun SetUp(CLI::App* sub) {
                 summary.not_started, summary.seconds);
     for (const auto& failure : summary.failures) std::printf("failed: %s\n", failure.c_str());
     std::printf("results: %s\n", report.results_path.c_str());
+    std::printf("tables: %s\n\n%s\n", report.tables_path.c_str(), report.tables.c_str());
     for (const auto& plot : report.plots) {
       if (plot.png_written) {
         std::printf("plot: %s\n", plot.png_path.c_str());

@@ -1,6 +1,6 @@
 aerostack_add_library(NAME evaluation
   SOURCES hungarian.cc metrics.cc sequence_evaluation.cc report.cc gt_statistics.cc detection_files.cc
-          experiment.cc results_store.cc experiment_runner.cc plot.cc
+          experiment.cc results_store.cc results_table.cc experiment_runner.cc plot.cc
   DEPS aerostack_io aerostack_geometry aerostack_util PkgConfig::TOMLPP nlohmann_json::nlohmann_json
        Threads::Threads)
 
@@ -13,6 +13,8 @@ aerostack_add_test(NAME evaluation/sequence_evaluation_test SOURCES sequence_eva
 aerostack_add_test(NAME evaluation/gt_statistics_test SOURCES gt_statistics_test.cc
                    DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/experiment_test SOURCES experiment_test.cc
+                   DEPS aerostack_evaluation)
+aerostack_add_test(NAME evaluation/results_table_test SOURCES results_table_test.cc
                    DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/plot_test SOURCES plot_test.cc DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/report_test SOURCES report_test.cc DEPS aerostack_evaluation)

@@ -229,11 +229,79 @@ PlotSpec ParsePlot(const toml::table& t, const std::string& name, const Experime
   return p;
 }
 
+TableSpec ParseTable(const toml::table& t, const std::string& name, const Experiment& e) {
+  TableSpec spec;
+  const std::string where = Where(name, t);
+  bool columns_given = false;
+  for (const auto& [k, node] : t) {
+    const std::string key(k.str());
+    const std::string at = Where(name, node);
+    if (key == "rows") {
+      spec.rows = StringOrArray(node, at, "rows");
+    } else if (key == "columns") {
+      spec.columns = StringOrArray(node, at, "columns");
+      columns_given = true;
+    } else if (key == "metric") {
+      spec.metric = RequireString(t, "metric", name);
+    } else if (key == "baseline") {
+      const std::string text = RequireString(t, "baseline", name);
+      const size_t eq = text.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
+        throw Error(
+            fmt::format("{}: baseline \"{}\": expected \"<column axis>=<value>\"", at, text));
+      }
+      spec.baseline_axis = text.substr(0, eq);
+      spec.baseline_value = text.substr(eq + 1);
+    } else if (key == "title") {
+      spec.title = RequireString(t, "title", name);
+    } else {
+      throw Error(fmt::format(
+          "{}: unknown table key \"{}\" (rows, columns, metric, baseline, title)", at, key));
+    }
+  }
+  if (!columns_given) spec.columns = e.AxisNames();
+  std::set<std::string> used;
+  for (const std::string& r : spec.rows) {
+    if (r != "preset" && r != "sequence" && e.AxisIndex(r) < 0) {
+      throw Error(fmt::format("{}: table row \"{}\" is neither preset, sequence nor a grid axis",
+                              where, r));
+    }
+    if (!used.insert(r).second) throw Error(fmt::format("{}: table row \"{}\" twice", where, r));
+  }
+  if (spec.rows.empty()) throw Error(where + ": a table needs at least one row key");
+  for (const std::string& c : spec.columns) {
+    if (e.AxisIndex(c) < 0) {
+      throw Error(fmt::format("{}: table column \"{}\" is no grid axis", where, c));
+    }
+    if (!used.insert(c).second) {
+      throw Error(fmt::format("{}: table column \"{}\" is also a row or listed twice", where, c));
+    }
+  }
+  const auto& metrics = MetricNames();
+  if (std::find(metrics.begin(), metrics.end(), spec.metric) == metrics.end()) {
+    throw Error(fmt::format("{}: unknown table metric \"{}\"", where, spec.metric));
+  }
+  if (!spec.baseline_axis.empty()) {
+    if (std::find(spec.columns.begin(), spec.columns.end(), spec.baseline_axis) ==
+        spec.columns.end()) {
+      throw Error(
+          fmt::format("{}: baseline axis \"{}\" is no table column", where, spec.baseline_axis));
+    }
+    const GridAxis& axis = e.axes[e.AxisIndex(spec.baseline_axis)];
+    if (std::none_of(axis.values.begin(), axis.values.end(),
+                     [&](const AxisValue& v) { return v.label == spec.baseline_value; })) {
+      throw Error(fmt::format("{}: baseline value \"{}\" is no value of {}", where,
+                              spec.baseline_value, spec.baseline_axis));
+    }
+  }
+  return spec;
+}
+
 }  // namespace
 
 const std::vector<std::string>& MetricNames() {
-  static const std::vector<std::string> names = {"tp",      "fp",     "fn",     "precision", "recall",
-                                                 "f_score", "n_moda", "n_modp", "merged"};
+  static const std::vector<std::string> names = {
+      "tp", "fp", "fn", "precision", "recall", "f_score", "n_moda", "n_modp", "merged"};
   return names;
 }
 
@@ -315,10 +383,10 @@ Experiment ParseExperiment(const std::string& text, const std::string& name) {
       if (!node.is_table()) throw Error(at + ": grid must be a table");
       for (const Leaf& leaf : FlattenSorted(*node.as_table()))
         e.axes.push_back(ParseAxis(leaf, name));
-    } else if (key != "plot") {
+    } else if (key != "plot" && key != "table") {
       throw Error(
           fmt::format("{}: unknown key \"{}\" (output_dir, threads, base_config, fixed, "
-                      "sequence, grid, plot)",
+                      "sequence, grid, plot, table)",
                       at, key));
     }
   }
@@ -344,6 +412,17 @@ Experiment ParseExperiment(const std::string& text, const std::string& name) {
     p.x = e.axes[0].name;
     if (e.axes.size() > 1) p.series = {e.axes[1].name};
     e.plots.push_back(p);
+  }
+  if (const toml::node* tables = root.get("table")) {
+    const toml::array* a = tables->as_array();
+    if (a == nullptr || !a->is_array_of_tables()) {
+      throw Error(Where(name, *tables) + ": tables are written as [[table]] tables");
+    }
+    for (const auto& t : *a) e.tables.push_back(ParseTable(*t.as_table(), name, e));
+  } else {
+    TableSpec t;
+    t.columns = e.AxisNames();
+    e.tables.push_back(t);
   }
   return e;
 }

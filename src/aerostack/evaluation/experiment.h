@@ -39,6 +39,19 @@
 //   metric = "f_score"             # tp fp fn precision recall f_score n_moda n_modp merged
 //   title = "Fig. 11(b)"
 //
+//   [[table]]                      # optional; markdown tables of stored
+//   rows = "preset"                # results (results_table.h): "preset"
+//                                  # pools the sequences of one simulator
+//                                  # preset, "sequence" keeps them apart,
+//                                  # grid axes split the rows further
+//   columns = ["pipeline.method", "pipeline.stacking"]   # grid axes
+//   metric = "f_score"             # as for plots
+//   baseline = "pipeline.stacking=off"   # optional: the cells of that column
+//                                  # axis's other values count the sequences
+//                                  # where they beat it
+//   title = "Issue 6"
+// Without [[table]]: rows = "sequence", columns = every axis, f_score.
+//
 // Cells are ordered with the sequence outermost, then the axes in file
 // order, the last axis varying fastest. A cell's key ("seq|axis=value|...")
 // identifies it in the results store, so reruns skip finished cells.
@@ -103,6 +116,15 @@ struct PlotSpec {
   std::string title;
 };
 
+struct TableSpec {
+  std::vector<std::string> rows = {"sequence"};  // "preset", "sequence" or axis names
+  std::vector<std::string> columns;              // axis names (may be empty: one column)
+  std::string metric = "f_score";
+  std::string baseline_axis;  // empty: no comparison
+  std::string baseline_value;
+  std::string title;
+};
+
 struct Experiment {
   std::string source;  // file name, for messages
   std::string output_dir;
@@ -112,6 +134,7 @@ struct Experiment {
   std::vector<SequenceSpec> sequences;
   std::vector<GridAxis> axes;
   std::vector<PlotSpec> plots;  // filled with the default if the file has none
+  std::vector<TableSpec> tables;  // filled with the default if the file has none
 
   std::vector<std::string> AxisNames() const;
   int AxisIndex(const std::string& name) const;  // -1 if none

@@ -7,6 +7,8 @@
 #include <mutex>
 #include <thread>
 
+#include "aerostack/evaluation/results_table.h"
+#include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/progress.h"
 #include "aerostack/util/stop_signal.h"
@@ -91,7 +93,20 @@ ExperimentReport RunExperiment(const RunnerOptions& options, const Experiment& e
           WritePlot(figure, (std::filesystem::path(experiment.output_dir) / figure.name).string()));
     }
   }
+  report.tables = FormatExperimentTables(experiment, rows);
+  report.tables_path = (std::filesystem::path(experiment.output_dir) / "tables.md").string();
+  WriteFileAtomically(report.tables_path, report.tables);
   return report;
+}
+
+std::string FormatExperimentTables(const Experiment& experiment,
+                                   const std::vector<StoredRow>& rows) {
+  std::string out;
+  for (const TableSpec& spec : experiment.tables) {
+    if (!out.empty()) out += "\n";
+    out += FormatMarkdownTable(BuildResultsTable(experiment, spec, rows));
+  }
+  return out;
 }
 
 }  // namespace aerostack

@@ -43,15 +43,23 @@ struct ExperimentReport {
   std::string results_path;  // <output_dir>/results.csv
   RunSummary summary;
   std::vector<PlotOutcome> plots;
+  std::string tables_path;  // <output_dir>/tables.md
+  std::string tables;       // every [[table]] as markdown (results_table.h)
 };
 
 // The whole sweep: creates output_dir, opens (or resumes) results.csv, runs
 // the missing cells (threads: options.threads, else experiment.threads, else
 // all cores) and draws every plot spec from all stored rows (after a stop
 // request too, so partial sweeps are plotted). Plot files are
-// <output_dir>/<figure name>.{dat,gp,png}. Throws aerostack::Error if the
-// output folder or results file cannot be used.
+// <output_dir>/<figure name>.{dat,gp,png}; the tables go to
+// <output_dir>/tables.md. Throws aerostack::Error if the output folder or
+// results file cannot be used.
 ExperimentReport RunExperiment(const RunnerOptions& options, const Experiment& experiment,
                                const CellFunction& run_cell);
+
+// Every table spec of the experiment over `rows`, as markdown, separated by
+// a blank line.
+std::string FormatExperimentTables(const Experiment& experiment,
+                                   const std::vector<StoredRow>& rows);
 
 }  // namespace aerostack

@@ -351,6 +351,11 @@ TEST(ExperimentRunnerTest, RunExperimentWritesResultsAndPlotsAndResumes) {
   EXPECT_EQ(calls, 30);
   EXPECT_TRUE(std::filesystem::exists(dir + "/results.csv"));
   ASSERT_EQ(first.plots.size(), 3u);  // two sequences + pooled
+  // The default table: one row per sequence, one column per h_min x arrangement.
+  EXPECT_EQ(ReadTextFile(first.tables_path, "tables"), first.tables);
+  EXPECT_NE(first.tables.find("| sequence | sequences | 10 accumulation |"), std::string::npos)
+      << first.tables;
+  EXPECT_NE(first.tables.find("| egtest01 | 1 |"), std::string::npos) << first.tables;
   for (const PlotOutcome& p : first.plots) {
     EXPECT_TRUE(std::filesystem::exists(p.script_path));
     if (FindGnuplot()) {

@@ -183,9 +183,9 @@ TEST(MergedDetectionTest, DoNotCareCentresDoNotCountAndEachBoxCountsOnce) {
   // Three vehicles under one box: one merged detection, not two. A second box
   // over the first two is merged too (unmapped, so an FP; merging does not
   // depend on the matching).
-  const FrameMatch three = MatchFrame(
-      {}, 0, {Vehicle(Span(0, 10)), Vehicle(Span(10, 20)), Vehicle(Span(20, 30))},
-      {Span(0, 30), Span(0, 20)});
+  const FrameMatch three =
+      MatchFrame({}, 0, {Vehicle(Span(0, 10)), Vehicle(Span(10, 20)), Vehicle(Span(20, 30))},
+                 {Span(0, 30), Span(0, 20)});
   EXPECT_EQ(three.merged, (std::vector<int>{0, 1}));
   EXPECT_EQ(three.tp(), 2);
   // A box far larger than both vehicles: IoU 100/2000 = 0.05 < 0.1 with
@@ -200,7 +200,7 @@ TEST(MergedDetectionTest, DoNotCareCentresDoNotCountAndEachBoxCountsOnce) {
 TEST(MergedDetectionTest, AccumulatorSumsAndMergePoolsMergedCounts) {
   const std::vector<GtObject> pair = {Vehicle(Span(0, 10)), Vehicle(Span(20, 30))};
   EvaluationAccumulator a, b;
-  a.Add(MatchFrame({}, 0, pair, {Span(0, 30)}));               // 1 merged
+  a.Add(MatchFrame({}, 0, pair, {Span(0, 30)}));                // 1 merged
   a.Add(MatchFrame({}, 1, pair, {Span(0, 10), Span(20, 30)}));  // 0
   b.Add(MatchFrame({}, 0, pair, {Span(0, 30), Span(-5, 35)}));  // 2
   EXPECT_EQ(a.Result(ModpConvention::kF4de).merged, 1);

@@ -48,21 +48,6 @@ std::string FileSafe(const std::string& s) {
   return out;
 }
 
-double MetricOf(const std::string& metric, double tp, double fp, double fn, double merged,
-                double modp) {
-  const auto itp = static_cast<long long>(tp), ifp = static_cast<long long>(fp),
-             ifn = static_cast<long long>(fn);
-  if (metric == "tp") return tp;
-  if (metric == "fp") return fp;
-  if (metric == "fn") return fn;
-  if (metric == "merged") return merged;
-  if (metric == "precision") return Precision(itp, ifp);
-  if (metric == "recall") return Recall(itp, ifn);
-  if (metric == "f_score") return FScore(Precision(itp, ifp), Recall(itp, ifn));
-  if (metric == "n_moda") return NModa(itp, ifp, ifn);
-  return modp;
-}
-
 }  // namespace
 
 std::optional<std::string> FindGnuplot() {
@@ -179,12 +164,8 @@ std::vector<PlotFigure> FiguresFromRows(const Experiment& experiment, const Plot
     return nullptr;
   };
 
-  struct Sum {
-    double tp = 0, fp = 0, fn = 0, merged = 0, modp = 0;
-    int n = 0;
-  };
   // figure key -> series name -> x index -> sums
-  std::map<std::string, std::map<std::string, std::map<int, Sum>>> groups;
+  std::map<std::string, std::map<std::string, std::map<int, PooledMetrics>>> groups;
   std::map<std::string, std::string> figure_title_part;
   std::vector<std::string> figure_order;
   const bool pooled = experiment.sequences.size() > 1;
@@ -208,13 +189,7 @@ std::vector<PlotFigure> FiguresFromRows(const Experiment& experiment, const Plot
         figure_title_part[key] = key;
         figure_order.push_back(key);
       }
-      Sum& s = groups[key][series][xi];
-      s.tp += row.metrics.at("tp");
-      s.fp += row.metrics.at("fp");
-      s.fn += row.metrics.at("fn");
-      if (const auto m = row.metrics.find("merged"); m != row.metrics.end()) s.merged += m->second;
-      s.modp += row.metrics.at("n_modp");
-      ++s.n;
+      groups[key][series][xi].Add(row);
     }
   }
   std::stable_partition(figure_order.begin(), figure_order.end(),
@@ -235,8 +210,7 @@ std::vector<PlotFigure> FiguresFromRows(const Experiment& experiment, const Plot
         PlotPoint p;
         p.x = categorical ? xi : xa.values[xi].x;
         p.x_label = xa.values[xi].label;
-        p.y = MetricOf(spec.metric, sum.tp, sum.fp, sum.fn, sum.merged,
-                       sum.modp / std::max(sum.n, 1));
+        p.y = sum.Value(spec.metric);
         s.points.push_back(p);
       }
       std::sort(s.points.begin(), s.points.end(),

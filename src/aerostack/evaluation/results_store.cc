@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "aerostack/io/text_fields.h"
 #include "aerostack/util/atomic_file.h"
@@ -35,7 +36,108 @@ void WriteAll(int fd, const std::string& text, const std::string& path) {
   ::fsync(fd);
 }
 
+std::string Header(const std::vector<std::string>& axis_names) {
+  std::vector<std::string> columns = {"cell", "sequence"};
+  columns.insert(columns.end(), axis_names.begin(), axis_names.end());
+  columns.insert(columns.end(), MetricColumns().begin(), MetricColumns().end());
+  std::string header;
+  for (const auto& c : columns) {
+    if (!header.empty()) header += ',';
+    header += CsvField(c);
+  }
+  return header + "\n";
+}
+
+struct ParsedResults {
+  std::vector<StoredRow> rows;
+  int lines = 0;      // complete lines, header included
+  bool torn = false;  // the last line had no newline and was skipped
+};
+
+ParsedResults ParseResults(const std::string& text, const std::string& path,
+                           const std::string& header, const std::vector<std::string>& axis_names) {
+  ParsedResults out;
+  const size_t num_columns = 2 + axis_names.size() + MetricColumns().size();
+  size_t end_of_complete = text.size();
+  if (!text.empty() && text.back() != '\n') {
+    const size_t nl = text.find_last_of('\n');
+    end_of_complete = nl == std::string::npos ? 0 : nl + 1;
+    out.torn = true;
+  }
+  size_t start = 0;
+  while (start < end_of_complete) {
+    const size_t end = text.find('\n', start);
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    ++out.lines;
+    if (out.lines == 1) {
+      if (line + "\n" != header) {
+        throw Error(fmt::format(
+            "{}: written for other grid axes or metrics (header \"{}\", expected \"{}\"); move "
+            "it away or use another output_dir",
+            path, line, Trim(header)));
+      }
+      continue;
+    }
+    if (Trim(line).empty()) continue;
+    const std::vector<std::string> f = SplitCsvLine(line);
+    const std::string where = fmt::format("{}:{}", path, out.lines);
+    if (f.size() != num_columns) {
+      throw Error(fmt::format("{}: expected {} fields, got {}", where, num_columns, f.size()));
+    }
+    StoredRow row;
+    row.cell = f[0];
+    row.sequence = f[1];
+    row.labels.assign(f.begin() + 2, f.begin() + 2 + axis_names.size());
+    for (size_t i = 0; i < MetricColumns().size(); ++i) {
+      row.metrics[MetricColumns()[i]] =
+          ParseNumber(f[2 + axis_names.size() + i], where, MetricColumns()[i].c_str());
+    }
+    out.rows.push_back(std::move(row));
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<StoredRow> ReadResults(const std::string& path,
+                                   const std::vector<std::string>& axis_names) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw Error(path + ": no results file (run the experiment first)");
+  }
+  return ParseResults(ReadTextFile(path, "results file"), path, Header(axis_names), axis_names)
+      .rows;
+}
+
+void PooledMetrics::Add(const StoredRow& row) {
+  auto get = [&](const char* name) {
+    const auto it = row.metrics.find(name);
+    return it == row.metrics.end() ? 0.0 : it->second;
+  };
+  tp += get("tp");
+  fp += get("fp");
+  fn += get("fn");
+  merged += get("merged");
+  n_modp_sum += get("n_modp");
+  ++rows;
+}
+
+double PooledMetrics::Value(const std::string& metric) const {
+  if (rows == 0) return std::numeric_limits<double>::quiet_NaN();
+  const auto itp = static_cast<long long>(tp), ifp = static_cast<long long>(fp),
+             ifn = static_cast<long long>(fn);
+  if (metric == "tp") return tp;
+  if (metric == "fp") return fp;
+  if (metric == "fn") return fn;
+  if (metric == "merged") return merged;
+  if (metric == "precision") return Precision(itp, ifp);
+  if (metric == "recall") return Recall(itp, ifn);
+  if (metric == "f_score") return FScore(Precision(itp, ifp), Recall(itp, ifn));
+  if (metric == "n_moda") return NModa(itp, ifp, ifn);
+  if (metric == "n_modp") return n_modp_sum / rows;
+  throw Error("unknown metric \"" + metric + "\"");
+}
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -74,60 +176,20 @@ ResultsStore::ResultsStore(std::string path, std::vector<std::string> axis_names
   columns_ = {"cell", "sequence"};
   columns_.insert(columns_.end(), axis_names_.begin(), axis_names_.end());
   columns_.insert(columns_.end(), MetricColumns().begin(), MetricColumns().end());
-  std::string header;
-  for (const auto& c : columns_) {
-    if (!header.empty()) header += ',';
-    header += CsvField(c);
-  }
-  header += "\n";
+  const std::string header = Header(axis_names_);
 
   std::error_code ec;
   if (std::filesystem::exists(path_, ec)) {
     std::string text = ReadTextFile(path_, "results file");
-    bool torn = false;
-    if (!text.empty() && text.back() != '\n') {
+    ParsedResults parsed = ParseResults(text, path_, header, axis_names_);
+    rows_ = std::move(parsed.rows);
+    for (const StoredRow& row : rows_) done_.insert(row.cell);
+    if (parsed.torn) {
+      LogWarning("{}: dropped an incomplete last row (interrupted run)", path_);
       text.erase(text.find_last_of('\n') == std::string::npos ? 0 : text.find_last_of('\n') + 1);
-      torn = true;
     }
-    size_t start = 0;
-    int line_no = 0;
-    while (start < text.size()) {
-      const size_t end = text.find('\n', start);
-      const std::string line = text.substr(start, end - start);
-      start = end + 1;
-      ++line_no;
-      if (line_no == 1) {
-        if (line + "\n" != header) {
-          throw Error(fmt::format(
-              "{}: written for other grid axes (header \"{}\", expected \"{}\"); move it away or "
-              "use another output_dir",
-              path_, line, Trim(header)));
-        }
-        continue;
-      }
-      if (Trim(line).empty()) continue;
-      const std::vector<std::string> f = SplitCsvLine(line);
-      const std::string where = fmt::format("{}:{}", path_, line_no);
-      if (f.size() != columns_.size()) {
-        throw Error(
-            fmt::format("{}: expected {} fields, got {}", where, columns_.size(), f.size()));
-      }
-      StoredRow row;
-      row.cell = f[0];
-      row.sequence = f[1];
-      row.labels.assign(f.begin() + 2, f.begin() + 2 + axis_names_.size());
-      for (size_t i = 0; i < MetricColumns().size(); ++i) {
-        row.metrics[MetricColumns()[i]] =
-            ParseNumber(f[2 + axis_names_.size() + i], where, MetricColumns()[i].c_str());
-      }
-      done_.insert(row.cell);
-      rows_.push_back(std::move(row));
-    }
-    if (line_no == 0) text = header;
-    if (torn || line_no == 0) {
-      if (torn) LogWarning("{}: dropped an incomplete last row (interrupted run)", path_);
-      WriteFileAtomically(path_, text);
-    }
+    if (parsed.lines == 0) text = header;
+    if (parsed.torn || parsed.lines == 0) WriteFileAtomically(path_, text);
   } else {
     WriteFileAtomically(path_, header);
   }
@@ -166,8 +228,8 @@ void ResultsStore::Append(const Cell& cell, const EvaluationResult& r, double se
     line += ',';
     line += CsvField(l);
   }
-  line += fmt::format(",{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f}\n", r.tp, r.fp,
-                      r.fn, r.precision, r.recall, r.f_score, r.n_moda, r.n_modp, r.merged, seconds);
+  line += fmt::format(",{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f}\n", r.tp, r.fp, r.fn,
+                      r.precision, r.recall, r.f_score, r.n_moda, r.n_modp, r.merged, seconds);
   std::lock_guard<std::mutex> lock(mutex_);
   WriteAll(fd_, line, path_);
   done_.insert(row.cell);

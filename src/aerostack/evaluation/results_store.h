@@ -55,6 +55,24 @@ class ResultsStore {
   std::vector<StoredRow> rows_;
 };
 
+// Reads the rows of a results file without changing it (a run may be
+// appending to it): a torn last line is skipped. Throws aerostack::Error if
+// the file is missing, unreadable or written for other axes.
+std::vector<StoredRow> ReadResults(const std::string& path,
+                                   const std::vector<std::string>& axis_names);
+
+// Metrics of several stored rows pooled: counts (tp, fp, fn, merged) summed;
+// precision, recall, f_score and n_moda computed from the summed counts
+// (micro-averaged); n_modp the mean of the rows' values. A row without a
+// merged column (hand-made rows) adds 0.
+struct PooledMetrics {
+  double tp = 0, fp = 0, fn = 0, merged = 0, n_modp_sum = 0;
+  int rows = 0;
+  void Add(const StoredRow& row);
+  // `metric` is one of MetricNames(); NaN without rows.
+  double Value(const std::string& metric) const;
+};
+
 // CSV helpers (RFC 4180 quoting), exposed for tests.
 std::string CsvField(const std::string& text);
 std::vector<std::string> SplitCsvLine(const std::string& line);
