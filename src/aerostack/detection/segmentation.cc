@@ -41,6 +41,10 @@ void SegmentationOptions::DescribeFields(OptionSet* set) {
            Range{0.001, 0.999});
   set->AddEnum("closing_shape", &closing_shape, "structuring element of the closing",
                {ClosingShape::kCross, ClosingShape::kRect, ClosingShape::kEllipse});
+  set->Add("closing_length_px", &closing_length_px,
+           "length of the closing element along the motion direction in px (odd; 0 = "
+           "closing_size_px)",
+           Range{0, 31});
   set->Add("closing_size_px", &closing_size_px,
            "size of the closing element in px (odd; 1 = no closing)", Range{1, 31});
   // gsd_m_per_px is not a config key of its own: the pipeline sets it from
@@ -63,6 +67,8 @@ void SegmentationOptions::Check() const {
               "must be in (0, 100)");
   CheckOption(closing_size_px % 2 == 1, kSection, "closing_size_px", closing_size_px,
               "must be odd");
+  CheckOption(closing_length_px == 0 || closing_length_px % 2 == 1, kSection, "closing_length_px",
+              closing_length_px, "must be odd or 0");
   CheckOption(min_long_side_m >= min_short_side_m, kSection, "min_long_side_m", min_long_side_m,
               "must be >= segmentation.min_short_side_m");
   CheckOption(max_long_side_m >= min_long_side_m, kSection, "max_long_side_m", max_long_side_m,
@@ -155,10 +161,12 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
   blobs->clear();
   Workspace& ws = ThreadWorkspace();
   Threshold(options, patch, &ws);
-  if (options.closing_size_px > 1) {
+  const int closing_length =
+      options.closing_length_px > 0 ? options.closing_length_px : options.closing_size_px;
+  if (options.closing_size_px > 1 || closing_length > 1) {
     const cv::Mat element =
         cv::getStructuringElement(MorphShape(options.closing_shape),
-                                  cv::Size(options.closing_size_px, options.closing_size_px));
+                                  cv::Size(options.closing_size_px, closing_length));
     cv::morphologyEx(ws.foreground, ws.closed, cv::MORPH_CLOSE, element);
     if (!ws.mask.empty()) cv::bitwise_and(ws.closed, ws.mask, ws.closed);
   } else {

@@ -39,10 +39,16 @@ struct SegmentationOptions {
   // "15 % of the pixels inside a motion ROI belong to moving objects"].
   double foreground_quantile = 0.15;
   // Closing structuring element: shape and size in px (odd; 1 = no closing)
-  // [GUESS: METHOD.md proposes a 3x3 cross or a 5x5 ellipse; the cross joins
-  // the broken outline of a car without bridging the gap to a neighbour].
-  ClosingShape closing_shape = ClosingShape::kCross;
-  int closing_size_px = 3;
+  // [GUESS: METHOD.md proposes a 3x3 cross or a 5x5 ellipse]. A 7x7 square
+  // joins the front and rear halves of a car (its roof has no gradient) that
+  // a 3x3 cross left as two detections: on simulated calm / urban (1280x720,
+  // 400 frames, seed 1, stacking off) f 0.796 -> 0.869 and 0.690 -> 0.743
+  // (5x5 ellipse 0.853 / 0.705) [MEASURED, README "Detection"].
+  ClosingShape closing_shape = ClosingShape::kRect;
+  int closing_size_px = 7;
+  // Length of the closing element along the motion direction (the upright
+  // patch's rows), px, odd; 0 = closing_size_px (a square element).
+  int closing_length_px = 0;
   // Ground sampling distance of the patch, m/px, to convert the blob sizes
   // below [PAPER: ~0.3 m/px].
   double gsd_m_per_px = 0.3;

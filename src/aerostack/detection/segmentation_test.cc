@@ -130,6 +130,8 @@ class BlobFilterTest : public ::testing::Test {
     image_(cv::Rect(60, 10, 2, 2)).setTo(200);   // B: box 4 x 4, area 16
     image_(cv::Rect(40, 40, 6, 40)).setTo(30);   // C: box 8 x 42, area 188
     options_.gradient.op = GradientOperator::kSobel;
+    options_.closing_shape = ClosingShape::kCross;  // the areas above assume it
+    options_.closing_size_px = 3;
     options_.gsd_m_per_px = 1.0;
     options_.min_area_m2 = 20;
     options_.min_short_side_m = 5;
@@ -236,6 +238,10 @@ TEST(Segmentation, FindsDrawnVehiclesWithEveryOperator) {
        {GradientOperator::kLbp, GradientOperator::kSobel, GradientOperator::kClbp}) {
     SegmentationOptions o;
     o.gradient.op = op;
+    // The operators are compared with the small closing, which adds nothing
+    // of its own to the blob outline.
+    o.closing_shape = ClosingShape::kCross;
+    o.closing_size_px = 3;
     const Segmenter segmenter(o);
     EXPECT_EQ(segmenter.method_name(), "segmentation");
     for (size_t i = 0; i < rois.size(); ++i) {
@@ -252,6 +258,29 @@ TEST(Segmentation, FindsDrawnVehiclesWithEveryOperator) {
       for (const ScoredBox& b : boxes) EXPECT_EQ(b.score, 1.0);
     }
   }
+}
+
+// A car whose roof has the road's grey shows only its front and rear as
+// gradient: two outlines 8 px apart, whose CLBP rings (2 px each side) leave
+// a 4 px gap. The default 7x7 closing bridges it: one detection of the whole
+// car (its box is the ring's: 2 px larger on each side, IoU 220 / 364 = 0.60);
+// a 3x3 cross bridges 2 px and leaves two halves.
+TEST(Segmentation, DefaultClosingJoinsTheHalvesOfACar) {
+  SyntheticRoi roi = MakeSyntheticRoi(4, {}, {24, 56});
+  roi.patch.image(cv::Rect(7, 18, 10, 7)).setTo(200);
+  roi.patch.image(cv::Rect(7, 33, 10, 7)).setTo(200);
+  const Box car{7, 18, 10, 22};
+  SegmentationOptions o;
+  std::vector<ScoredBox> boxes;
+  Segmenter(o).Detect(roi.patch, &boxes);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_GE(IoU(car, boxes[0].box), 0.55);
+  o.closing_shape = ClosingShape::kCross;
+  o.closing_size_px = 3;
+  boxes.clear();
+  Segmenter(o).Detect(roi.patch, &boxes);
+  EXPECT_EQ(boxes.size(), 2u);
+  for (const ScoredBox& b : boxes) EXPECT_LT(IoU(car, b.box), 0.45);
 }
 
 TEST(Segmentation, BlankPatchGivesNoBlobs) {

@@ -30,10 +30,15 @@ struct DetectorOptions {
   static constexpr const char* kSection = "detector";
   // Model file; empty = the model shipped in <repo>/models (DefaultDetectorModelPath()).
   std::string model_path;
-  // Score threshold on H; used when use_model_threshold is false.
-  double score_threshold = 0.0;
+  // Score threshold on H; used when use_model_threshold is false. The
+  // shipped model's stored threshold (0, chosen on held-out real drone
+  // images) is too strict on aerial video from another camera: on simulated
+  // calm / urban (1280x720, 400 frames, seed 1, stacking off) -2 with the
+  // cascade at -3 raised the f-score 0.855 -> 0.885 and 0.695 -> 0.770
+  // [MEASURED, README "Detection"].
+  double score_threshold = -2.0;
   // Use the threshold stored in the model file (chosen by train-detector).
-  bool use_model_threshold = true;
+  bool use_model_threshold = false;
   // Window step in cells of the aggregated channels (1 cell = shrink px at
   // the model GSD; the ACF toolbox uses 1 cell = 4 px).
   int stride_cells = 1;
@@ -52,7 +57,7 @@ struct DetectorOptions {
   // Constant soft cascade (Dollar's cascThr = -1): stop scoring a window as
   // soon as the running sum drops to this value.
   bool use_cascade = true;
-  double cascade_threshold = -1.0;
+  double cascade_threshold = -3.0;
 
   std::vector<double> ParsedScales() const;  // throws aerostack::Error naming detector.scales
   void DescribeFields(OptionSet* set);

@@ -49,10 +49,10 @@ EvaluationResult Score(const Clip& clip, const std::vector<FrameDetections>& det
   return EvaluateSequence(EvaluationOptions{}, clip.gt, dets).result;
 }
 
-// On `urban` (the `calm` preset's near-textureless ground still misregisters,
-// see README "Known shortfalls"). Measured f = 0.64 on this clip.
-TEST(Pipeline, SegmentationOnUrbanClipIsAccurateAndThreadIndependent) {
-  const Clip clip = Simulate("urban", 120, 5);
+// On `calm`, the example floor (f >= 0.85); measured P 1.000 R 0.827
+// f 0.906 on this clip.
+TEST(Pipeline, SegmentationOnCalmClipIsAccurateAndThreadIndependent) {
+  const Clip clip = Simulate("calm", 120, 5);
   PipelineConfig config;
   config.pipeline.stacking = StackingMode::kMedian;
   config.pipeline.threads = 1;
@@ -67,7 +67,9 @@ TEST(Pipeline, SegmentationOnUrbanClipIsAccurateAndThreadIndependent) {
     }
   }
   const EvaluationResult r = Score(clip, one);
-  EXPECT_GE(r.f_score, 0.55) << "tp " << r.tp << " fp " << r.fp << " fn " << r.fn;
+  std::printf("calm segmentation median stacking: P %.3f R %.3f f %.3f\n", r.precision, r.recall,
+              r.f_score);
+  EXPECT_GE(r.f_score, 0.85) << "tp " << r.tp << " fp " << r.fp << " fn " << r.fn;
 }
 
 TEST(Pipeline, EveryMethodRunsOnUrban) {
@@ -76,13 +78,15 @@ TEST(Pipeline, EveryMethodRunsOnUrban) {
     DetectionMethod method;
     double recall, precision;  // measured on this clip: see the comments
   };
-  // segmentation R 0.51 P 0.88; detector R 0.62 P 0.97; baseline R 0.22 P 0.08.
-  for (const Floor& f : {Floor{DetectionMethod::kSegmentation, 0.4, 0.75},
-                         Floor{DetectionMethod::kDetector, 0.5, 0.85},
+  // segmentation R 0.73 P 0.72; detector R 0.70 P 0.90; baseline R 0.22 P 0.08.
+  for (const Floor& f : {Floor{DetectionMethod::kSegmentation, 0.6, 0.6},
+                         Floor{DetectionMethod::kDetector, 0.6, 0.8},
                          Floor{DetectionMethod::kBaselineDiff, 0.15, 0.04}}) {
     PipelineConfig config;
     config.pipeline.method = f.method;
     const EvaluationResult r = Score(clip, RunClip(config, clip));
+    std::printf("urban %s: P %.3f R %.3f f %.3f\n", std::string(ToString(f.method)).c_str(),
+                r.precision, r.recall, r.f_score);
     // A broken stage gives recall 0 (nothing found) or precision near 0.
     EXPECT_GT(r.recall, f.recall) << ToString(f.method);
     EXPECT_GT(r.precision, f.precision) << ToString(f.method);
