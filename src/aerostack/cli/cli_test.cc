@@ -88,6 +88,20 @@ TEST_F(CliTest, UnwritableOutputFailsBeforeProcessing) {
   ExpectCleanError(Aerostack("detect " + dir_ + " --out " + dir_ + "/afile/d.csv"), "d.csv");
 }
 
+TEST_F(CliTest, UnreadableInputNamesThePermissionProblem) {
+  cv::imwrite(dir_ + "/f0.png", cv::Mat(64, 64, CV_8UC1, cv::Scalar(100)));
+  fs::permissions(dir_ + "/f0.png", fs::perms::none);
+  if (::geteuid() == 0) {
+    fs::permissions(dir_ + "/f0.png", fs::perms::owner_all);
+    GTEST_SKIP() << "running as root: file permissions do not deny reads";
+  }
+  ExpectCleanError(Aerostack("detect " + dir_ + "/f0.png --out " + dir_ + "/d.csv"),
+                   "f0.png: cannot open for reading (Permission denied)");
+  ExpectCleanError(Aerostack("detect " + dir_ + " --out " + dir_ + "/d.csv"),
+                   "f0.png: cannot open for reading (Permission denied)");
+  fs::permissions(dir_ + "/f0.png", fs::perms::owner_all);
+}
+
 TEST_F(CliTest, CorruptVideos) {
   { std::ofstream(dir_ + "/empty.mp4"); }
   ExpectCleanError(Aerostack("detect " + dir_ + "/empty.mp4 --out " + dir_ + "/d.csv"), "empty");

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <map>
-
+#include <opencv2/core/utils/logger.hpp>
 
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/util/error.h"
@@ -53,6 +53,10 @@ int main(int argc, char** argv) {
   SetLogLevel(quiet ? LogLevel::kError
                     : (verbosity >= 2 ? LogLevel::kDebug
                                       : (verbosity == 1 ? LogLevel::kInfo : LogLevel::kWarning)));
+  // OpenCV's own warnings ("imread_(...): can't open/read file") repeat what
+  // our one error line says; they show with -vv.
+  cv::utils::logging::setLogLevel(verbosity >= 2 ? cv::utils::logging::LOG_LEVEL_WARNING
+                                                 : cv::utils::logging::LOG_LEVEL_ERROR);
   try {
     for (auto& [sub, run] : runs) {
       if (sub->parsed()) return run();

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -121,6 +124,7 @@ class ImageListSource : public FrameSource {
 
  private:
   void Load(int i, cv::Mat* gray) const {
+    CheckReadable(files_[i]);
     cv::Mat img = cv::imread(files_[i], cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
     if (img.empty()) throw Error(files_[i] + ": cannot read image (not an image or corrupt)");
     ToGray8(img, gray, files_[i]);
@@ -251,6 +255,14 @@ std::vector<std::string> ListImages(const fs::path& dir) {
 
 }  // namespace
 
+void CheckReadable(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    throw Error(fmt::format("{}: cannot open for reading ({})", path, std::strerror(errno)));
+  }
+  std::fclose(f);
+}
+
 std::unique_ptr<FrameSource> FrameSource::Open(const std::string& input,
                                                const FrameSourceOptions& options) {
   options.Check();
@@ -290,6 +302,7 @@ std::unique_ptr<FrameSource> FrameSource::Open(const std::string& input,
     source = std::move(list);
   } else {
     fs::path p(input);
+    CheckReadable(input);
     if (IsImageFile(p)) {
       source = std::make_unique<ImageListSource>(std::vector<std::string>{input}, "image " + input,
                                                  folder_fps);

@@ -66,6 +66,11 @@ class FrameSource {
 // Throws aerostack::Error for unsupported types, naming `what`.
 void ToGray8(const cv::Mat& in, cv::Mat* out, const std::string& what);
 
+// Throws aerostack::Error "PATH: cannot open for reading (REASON)" unless
+// `path` opens for reading (so a permission problem is named as one, not as
+// a corrupt file).
+void CheckReadable(const std::string& path);
+
 // Sorts file names so that "f2.png" < "f10.png".
 bool NaturalLess(const std::string& a, const std::string& b);
 
