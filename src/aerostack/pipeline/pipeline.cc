@@ -56,6 +56,8 @@ void PipelineOptions::DescribeFields(OptionSet* set) {
                "where detection searches a suitable stack: the motion ROI's extent (roi, Sec. 4.5) "
                "or the whole stack area (stack)",
                {StackSearch::kRoi, StackSearch::kStack});
+  set->Add("roi_fallback", &roi_fallback,
+           "search a motion ROI in the frame when its suitable stacks yield no detection");
   set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance of the input (m/px)",
            Range{0.01, 10.0});
   set->Add("fps", &fps, "frame rate of the input (Hz)", Range{1.0, 1000.0});
@@ -213,6 +215,29 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
 
   watch.Restart();
   DetectInPatches(patches_, &result->detections);
+  if (config_.pipeline.roi_fallback && !stack_patches_.empty()) {
+    // Clusters served by stacks only, none of which found anything.
+    std::vector<uint8_t> found(n_clusters, 0), stacked(n_clusters, 0);
+    for (size_t i = 0; i < patches_.size(); ++i) {
+      const int c = patches_[i]->cluster;
+      if (c < 0 || c >= n_clusters) continue;
+      if (patches_[i]->source == "stack") stacked[c] = 1;
+      if (!boxes_[i].empty()) found[c] = 1;
+    }
+    fallback_clusters_.clear();
+    for (int c = 0; c < n_clusters; ++c) {
+      if (stacked[c] && !found[c]) fallback_clusters_.push_back(c);
+    }
+    if (!fallback_clusters_.empty()) {
+      std::vector<const SearchPatch*> fallback;
+      for (int c : fallback_clusters_) {
+        ExtractRoiPatch(gray, motion.clusters[c], c, &roi_patches_[c]);
+        fallback.push_back(&roi_patches_[c]);
+      }
+      DetectInPatches(fallback, &result->detections);
+      patches_.insert(patches_.end(), fallback.begin(), fallback.end());
+    }
+  }
   times_.Add("detection", watch.ElapsedMs());
 
   watch.Restart();

@@ -58,6 +58,14 @@ struct PipelineOptions {
   // stacked image: detection searches the motion ROI's extent inside the
   // stack (roi). `stack` searches the whole stack area instead.
   StackSearch stack_search = StackSearch::kRoi;
+  // When the suitable stacks of a motion cluster yield no detection, search
+  // its motion ROI in the current frame after all [GUESS, not in the paper,
+  // which uses the stack instead of the ROI]. The detector, whose scores are
+  // lower on the smoother stacked images, misses vehicles there: on simulated
+  // calm / urban (1280x720, 400 frames, seed 1, median stacking) detector f
+  // 0.797 -> 0.893 and 0.782 -> 0.812; segmentation 0.867 -> 0.867 and
+  // 0.729 -> 0.731 [MEASURED].
+  bool roi_fallback = true;
   // Ground sampling distance and frame rate of the input; every option given
   // in metres or km/h is converted with these.
   double gsd_m_per_px = 0.3;
@@ -127,6 +135,7 @@ class Pipeline {
   std::vector<SearchPatch> stack_patches_;    // suitable stacks of this frame
   std::vector<SearchPatch> cluster_stacks_;   // suitable stacks of one cluster
   std::vector<const SearchPatch*> patches_;   // what detection runs on
+  std::vector<int> fallback_clusters_;        // clusters whose stacks found nothing
   std::vector<std::vector<ScoredBox>> boxes_;
   std::vector<cv::Point2d> positions_;
 };
