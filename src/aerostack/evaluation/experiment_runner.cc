@@ -48,6 +48,10 @@ RunSummary RunCells(const RunnerOptions& options, const std::vector<Cell>& cells
       std::string failure;
       try {
         const EvaluationResult result = run_cell(cell);
+        // A cell running when SIGINT/SIGTERM arrived stopped early: its
+        // metrics cover part of the sequence, so it is not stored and runs
+        // again on resume.
+        if (StopRequested()) return;
         store->Append(cell, result, watch.ElapsedMs() / 1000.0);
       } catch (const std::exception& e) {
         failure = "cell " + cell.key + ": " + e.what();

@@ -329,9 +329,23 @@ TEST(ExperimentRunnerTest, StopRequestStartsNoNewCell) {
       },
       &store);
   ClearStopRequest();
-  EXPECT_EQ(s.finished, 5);
-  EXPECT_EQ(s.not_started, 25);
-  EXPECT_EQ(ResultsStore(path, e.AxisNames()).Rows().size(), 5u);
+  // The stop arrived while cell 5 ran: a real cell would have stopped early
+  // with partial metrics, so it is not stored and runs again on resume.
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(s.finished, 4);
+  EXPECT_EQ(s.not_started, 26);
+  EXPECT_EQ(ResultsStore(path, e.AxisNames()).Rows().size(), 4u);
+  ResultsStore resumed(path, e.AxisNames());
+  const RunSummary rest = RunCells(
+      {.threads = 1, .progress = false}, cells,
+      [&](const Cell& c) {
+        ++calls;
+        return FakeResult(c);
+      },
+      &resumed);
+  EXPECT_EQ(rest.skipped, 4);
+  EXPECT_EQ(rest.finished, 26);
+  EXPECT_EQ(calls, 5 + 26);
 }
 
 TEST(ExperimentRunnerTest, RunExperimentWritesResultsAndPlotsAndResumes) {
