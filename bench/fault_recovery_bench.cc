@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "aerostack/evaluation/metrics.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/pipeline.h"
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/timer.h"
@@ -168,7 +169,7 @@ int Run(int argc, char** argv) {
   app.add_option("--faults", faults, "faults to run");
   app.add_flag("--per-frame", s.per_frame, "also print tp/gt/detections/registered per frame");
   CLI11_PARSE(app, argc, argv);
-  if (std::sscanf(size.c_str(), "%dx%d", &s.width, &s.height) != 2) {
+  if (!ParseFrameSize(size, &s.width, &s.height)) {
     std::fprintf(stderr, "--size must be WxH\n");
     return 2;
   }

@@ -10,23 +10,17 @@
 //                              [--set registration|motion|simulation.key=value ...]
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "aerostack/io/config.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/motion/motion_acceptance.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 
 namespace aerostack {
 namespace {
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
-  return out;
-}
 
 int Main(int argc, char** argv) {
   CLI::App app{"motion detection accuracy on simulated presets"};
@@ -50,27 +44,15 @@ int Main(int argc, char** argv) {
   reg.DescribeFields(&reg_set);
   motion.DescribeFields(&motion_set);
   sim.DescribeFields(&sim_set);
-  for (const std::string& a : assignments) {
-    const size_t dot = a.find('.'), eq = a.find('=');
-    if (dot == std::string::npos || eq == std::string::npos || eq < dot) {
-      throw Error("--set expects section.key=value, got '" + a + "'");
-    }
-    const std::string section = a.substr(0, dot), key = a.substr(dot + 1, eq - dot - 1);
-    const OptionSet* set = section == reg_set.section()      ? &reg_set
-                           : section == motion_set.section() ? &motion_set
-                           : section == sim_set.section()    ? &sim_set
-                                                             : nullptr;
-    if (set == nullptr) throw Error("--set: unknown section '" + section + "'");
-    set->SetFromText(key, a.substr(eq + 1));
-  }
+  for (const std::string& a : assignments) ApplyAssignment(a, {&reg_set, &motion_set, &sim_set});
   int width = 0, height = 0;
-  if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2) {
+  if (!ParseFrameSize(size, &width, &height)) {
     throw Error("--size expects WIDTHxHEIGHT, got '" + size + "'");
   }
   std::printf("command:");
   for (int i = 0; i < argc; ++i) std::printf(" %s", argv[i]);
   std::printf("\n");
-  for (const std::string& preset : Split(presets)) {
+  for (const std::string& preset : SplitFields(presets)) {
     sim.preset = preset;
     sim.width = width;
     sim.height = height;

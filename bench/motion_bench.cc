@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "aerostack/io/frame_source.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/motion/motion_detector.h"
 #include "aerostack/registration/synthetic_scene.h"
 #include "aerostack/util/timer.h"
@@ -267,7 +268,7 @@ int main(int argc, char** argv) {
   std::string item;
   while (std::getline(list, item, ',')) {
     int w = 0, h = 0;
-    if (std::sscanf(item.c_str(), "%dx%d", &w, &h) != 2 || w < 64 || h < 64) {
+    if (!ParseFrameSize(item, &w, &h) || w < 64 || h < 64) {
       std::fprintf(stderr, "error: --sizes entry '%s' is not WxH\n", item.c_str());
       return 1;
     }

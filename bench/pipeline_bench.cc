@@ -23,6 +23,7 @@
 #include <fmt/core.h>
 
 #include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/sequence_writer.h"
 
@@ -42,13 +43,6 @@ struct Row {
   double read_wait_ms = 0;
   std::vector<std::pair<std::string, double>> stage_ms;  // per frame
 };
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
-  return out;
-}
 
 // Runs one configuration in this (child) process and writes a Row as text.
 std::string RunOne(const Config& c, const std::string& video, const std::string& gt_path) {
@@ -132,13 +126,13 @@ int main(int argc, char** argv) {
               sizes.c_str(), presets.c_str(), methods.c_str());
   std::printf("| size | preset | method | stacking | threads | fps | ms/frame by stage | read wait | peak RSS MB | P | R | f |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const auto& size : Split(sizes)) {
+  for (const auto& size : SplitFields(sizes)) {
     int w = 0, h = 0;
-    if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2) {
+    if (!ParseFrameSize(size, &w, &h)) {
       std::fprintf(stderr, "bad size %s\n", size.c_str());
       return 2;
     }
-    for (const auto& preset : Split(presets)) {
+    for (const auto& preset : SplitFields(presets)) {
       const fs::path dir = fs::path(cache) / fmt::format("{}_{}x{}_{}", preset, w, h, frames);
       const std::string video = (dir / "clip.avi").string();
       const std::string gt = (dir / "gt_moving.txt").string();
@@ -157,7 +151,7 @@ int main(int argc, char** argv) {
         WriteSimulation(sim, dir.string(), write);
       }
       std::vector<Config> configs;
-      for (const auto& m : Split(methods)) {
+      for (const auto& m : SplitFields(methods)) {
         DetectionMethod method;
         if (!FromString(m, &method)) {
           std::fprintf(stderr, "bad method %s\n", m.c_str());

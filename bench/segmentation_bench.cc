@@ -28,6 +28,7 @@
 
 #include "aerostack/detection/segmentation.h"
 #include "aerostack/detection/simulated_rois.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/timer.h"
 
@@ -80,14 +81,6 @@ Scores Evaluate(const Variant& variant, const std::vector<testing::SimulatedRoi>
   return s;
 }
 
-std::vector<std::string> Split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 int Main(int argc, char** argv) {
   CLI::App app("segmentation benchmark: LBP vs Sobel vs CLBP in simulated motion ROIs");
   std::string presets = "urban,calm,texture";
@@ -136,7 +129,7 @@ int Main(int argc, char** argv) {
       base.box_inset_px);
   std::printf("%-8s %-8s %5s %8s %8s %10s %8s %10s %10s\n", "preset", "operator", "rois", "rec@0.1",
               "rec@0.5", "mean IoU", "false/ROI", "ms/ROI", "px/ROI");
-  for (const std::string& preset : Split(presets)) {
+  for (const std::string& preset : SplitFields(presets)) {
     SimulationOptions so;
     so.preset = preset;
     so.frames = frames;

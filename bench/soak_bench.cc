@@ -28,6 +28,7 @@
 
 #include "aerostack/evaluation/metrics.h"
 #include "aerostack/io/frame_source.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/pipeline.h"
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/simulator.h"
@@ -269,7 +270,7 @@ int Main(int argc, char** argv) {
   app.add_option("--mode", mode, "both | runner | direct")
       ->check(CLI::IsMember({"both", "runner", "direct"}));
   CLI11_PARSE(app, argc, argv);
-  if (std::sscanf(size.c_str(), "%dx%d", &s.width, &s.height) != 2) {
+  if (!ParseFrameSize(size, &s.width, &s.height)) {
     std::fprintf(stderr, "--size must be WxH\n");
     return 2;
   }

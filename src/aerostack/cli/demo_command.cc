@@ -11,6 +11,7 @@
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/cli/pipeline_flags.h"
 #include "aerostack/cli/run_report.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/sequence_writer.h"
 #include "aerostack/util/error.h"
@@ -45,8 +46,7 @@ CommandRun SetUp(CLI::App* sub) {
     sim.preset = f->preset;
     sim.frames = f->frames;
     sim.seed = f->seed;
-    char x = 0;
-    if (std::sscanf(f->size.c_str(), "%d%c%d", &sim.width, &x, &sim.height) != 3 || x != 'x') {
+    if (!ParseFrameSize(f->size, &sim.width, &sim.height)) {
       throw Error("--size \"" + f->size + "\": expected WIDTHxHEIGHT, e.g. 1280x720");
     }
     sim.gsd_m_per_px = options.pipeline.pipeline.gsd_m_per_px;

@@ -12,6 +12,7 @@
 
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/io/config.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/simulation/sequence_writer.h"
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/error.h"
@@ -22,17 +23,9 @@ namespace aerostack::cli {
 namespace {
 
 void ParseSize(const std::string& text, int* width, int* height) {
-  const auto x = text.find_first_of("xX");
-  size_t used_w = 0, used_h = 0;
-  try {
-    if (x == std::string::npos) throw std::invalid_argument("no x");
-    *width = std::stoi(text.substr(0, x), &used_w);
-    *height = std::stoi(text.substr(x + 1), &used_h);
-  } catch (const std::exception&) {
+  if (!ParseFrameSize(text, width, height)) {
     throw Error(fmt::format("--size \"{}\": expected WIDTHxHEIGHT, e.g. 1920x1080", text));
   }
-  if (used_w != x || used_h != text.size() - x - 1)
-    throw Error(fmt::format("--size \"{}\": expected WIDTHxHEIGHT, e.g. 1920x1080", text));
 }
 
 CommandRun SetUp(CLI::App* sub) {

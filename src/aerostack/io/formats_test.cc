@@ -7,6 +7,7 @@
 #include "aerostack/io/detections.h"
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/io/homography_io.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/test_support.h"
 
@@ -14,6 +15,24 @@ namespace aerostack {
 namespace {
 
 using ::testing::HasSubstr;
+
+TEST(TextFields, ParseFrameSizeTakesOnlyWidthXHeight) {
+  int w = 7, h = 9;
+  EXPECT_TRUE(ParseFrameSize("1920x1080", &w, &h));
+  EXPECT_EQ(w, 1920);
+  EXPECT_EQ(h, 1080);
+  EXPECT_TRUE(ParseFrameSize("32X24", &w, &h));
+  EXPECT_EQ(w, 32);
+  EXPECT_EQ(h, 24);
+  for (const char* bad : {"", "1920", "x1080", "1920x", "1920x1080x3", "-5x10", "0x10", "10x0",
+                          "19 20x1080", "1920x1080 ", "1e3x10", "9999999x10"}) {
+    w = 7;
+    h = 9;
+    EXPECT_FALSE(ParseFrameSize(bad, &w, &h)) << bad;
+    EXPECT_EQ(w, 7) << bad;
+    EXPECT_EQ(h, 9) << bad;
+  }
+}
 
 TEST(GroundTruth, ParsesMotAndSimpleForms) {
   const GroundTruth gt = ParseGroundTruth(

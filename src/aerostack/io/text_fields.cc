@@ -73,6 +73,27 @@ void ForEachDataLine(std::string_view text, const std::string& name,
   }
 }
 
+bool ParseFrameSize(std::string_view text, int* width, int* height) {
+  const size_t x = text.find_first_of("xX");
+  if (x == std::string_view::npos) return false;
+  const auto parse = [](std::string_view digits, int* out) {
+    if (digits.empty() || digits.size() > 6) return false;
+    int v = 0;
+    for (char c : digits) {
+      if (c < '0' || c > '9') return false;
+      v = 10 * v + (c - '0');
+    }
+    if (v <= 0) return false;
+    *out = v;
+    return true;
+  };
+  int w = 0, h = 0;
+  if (!parse(text.substr(0, x), &w) || !parse(text.substr(x + 1), &h)) return false;
+  *width = w;
+  *height = h;
+  return true;
+}
+
 std::string ReadTextFile(const std::string& path, const char* what) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {

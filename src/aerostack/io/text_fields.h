@@ -25,6 +25,9 @@ int ParseInteger(const std::string& field, const std::string& where, const char*
 void ForEachDataLine(std::string_view text, const std::string& name,
                      const std::function<void(const std::vector<std::string>&,
                                               const std::string&)>& fn);
+// Parses "WIDTHxHEIGHT" (or "WIDTHXHEIGHT"), both positive integers and
+// nothing else; false (outputs unchanged) otherwise.
+bool ParseFrameSize(std::string_view text, int* width, int* height);
 // Reads a whole text file; throws aerostack::Error naming `what` and path.
 std::string ReadTextFile(const std::string& path, const char* what);
 
