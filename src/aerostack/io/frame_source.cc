@@ -124,9 +124,11 @@ class ImageListSource : public FrameSource {
 
  private:
   void Load(int i, cv::Mat* gray) const {
-    CheckReadable(files_[i]);
     cv::Mat img = cv::imread(files_[i], cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-    if (img.empty()) throw Error(files_[i] + ": cannot read image (not an image or corrupt)");
+    if (img.empty()) {
+      CheckReadable(files_[i]);  // names a permission problem as one
+      throw Error(files_[i] + ": cannot read image (not an image or corrupt)");
+    }
     ToGray8(img, gray, files_[i]);
   }
   std::vector<std::string> files_;

@@ -217,25 +217,23 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
   DetectInPatches(patches_, &result->detections);
   if (config_.pipeline.roi_fallback && !stack_patches_.empty()) {
     // Clusters served by stacks only, none of which found anything.
-    std::vector<uint8_t> found(n_clusters, 0), stacked(n_clusters, 0);
+    cluster_stacked_.assign(n_clusters, 0);
+    cluster_found_.assign(n_clusters, 0);
     for (size_t i = 0; i < patches_.size(); ++i) {
       const int c = patches_[i]->cluster;
       if (c < 0 || c >= n_clusters) continue;
-      if (patches_[i]->source == "stack") stacked[c] = 1;
-      if (!boxes_[i].empty()) found[c] = 1;
+      if (patches_[i]->source == "stack") cluster_stacked_[c] = 1;
+      if (!boxes_[i].empty()) cluster_found_[c] = 1;
     }
-    fallback_clusters_.clear();
+    fallback_.clear();
     for (int c = 0; c < n_clusters; ++c) {
-      if (stacked[c] && !found[c]) fallback_clusters_.push_back(c);
+      if (!cluster_stacked_[c] || cluster_found_[c]) continue;
+      ExtractRoiPatch(gray, motion.clusters[c], c, &roi_patches_[c]);
+      fallback_.push_back(&roi_patches_[c]);
     }
-    if (!fallback_clusters_.empty()) {
-      std::vector<const SearchPatch*> fallback;
-      for (int c : fallback_clusters_) {
-        ExtractRoiPatch(gray, motion.clusters[c], c, &roi_patches_[c]);
-        fallback.push_back(&roi_patches_[c]);
-      }
-      DetectInPatches(fallback, &result->detections);
-      patches_.insert(patches_.end(), fallback.begin(), fallback.end());
+    if (!fallback_.empty()) {
+      DetectInPatches(fallback_, &result->detections);
+      patches_.insert(patches_.end(), fallback_.begin(), fallback_.end());
     }
   }
   times_.Add("detection", watch.ElapsedMs());

@@ -135,7 +135,9 @@ class Pipeline {
   std::vector<SearchPatch> stack_patches_;    // suitable stacks of this frame
   std::vector<SearchPatch> cluster_stacks_;   // suitable stacks of one cluster
   std::vector<const SearchPatch*> patches_;   // what detection runs on
-  std::vector<int> fallback_clusters_;        // clusters whose stacks found nothing
+  std::vector<uint8_t> cluster_stacked_;      // per cluster: searched in a stack
+  std::vector<uint8_t> cluster_found_;        // per cluster: some patch found a box
+  std::vector<const SearchPatch*> fallback_;  // ROIs of stacked clusters with no box
   std::vector<std::vector<ScoredBox>> boxes_;
   std::vector<cv::Point2d> positions_;
 };
