@@ -46,13 +46,7 @@ struct Settings {
   bool per_frame = false;
 };
 
-struct Clip {
-  std::vector<cv::Mat> frames;
-  std::vector<std::vector<GtObject>> gt;
-  std::vector<Homography> H_true;
-};
-
-Clip Simulate(const Settings& s, const std::string& fault) {
+SimulatedClip Simulate(const Settings& s, const std::string& fault) {
   SimulationOptions options;
   options.preset = s.preset;
   options.width = s.width;
@@ -62,23 +56,7 @@ Clip Simulate(const Settings& s, const std::string& fault) {
   options.fault = fault;
   options.fault_start = s.fault_start;
   options.fault_frames = s.fault_frames;
-  Simulator sim(options);
-  Clip clip;
-  SimulatedFrame f;
-  while (sim.Next(&f)) {
-    clip.frames.push_back(f.image.clone());
-    clip.gt.emplace_back();
-    for (const auto& o : f.objects)
-      if (o.moving) clip.gt.back().push_back(o.gt);
-    clip.H_true.push_back(f.H_curr_from_prev);
-  }
-  return clip;
-}
-
-bool Finite(const Homography& H) {
-  for (int i = 0; i < 9; ++i)
-    if (!std::isfinite(H.val[i])) return false;
-  return true;
+  return RenderClip(options);
 }
 
 struct Row {
@@ -91,7 +69,7 @@ struct Row {
   std::string error;
 };
 
-Row Run(const Settings& s, const PipelineConfig& config, const Clip& clip) {
+Row Run(const Settings& s, const PipelineConfig& config, const SimulatedClip& clip) {
   Row row;
   try {
     Pipeline pipeline(config);
@@ -104,13 +82,13 @@ Row Run(const Settings& s, const PipelineConfig& config, const Clip& clip) {
       pipeline.Process(clip.frames[t], &result);
       pipeline_ms += watch.ElapsedMs();
       const MotionFrame& m = result.motion;
-      if (!Finite(m.H_curr_from_prev)) ++row.bad;
+      if (!IsFinite(m.H_curr_from_prev)) ++row.bad;
       if (!m.registered && t > 0) {
         ++row.unregistered;
         if (row.first_unreg < 0) row.first_unreg = static_cast<int>(t);
         row.last_unreg = static_cast<int>(t);
       }
-      if (m.registered && t > 0 && Finite(m.H_curr_from_prev)) {
+      if (m.registered && t > 0 && IsFinite(m.H_curr_from_prev)) {
         const auto a = MappedCorners(m.H_curr_from_prev, s.width, s.height);
         const auto b = MappedCorners(clip.H_true[t], s.width, s.height);
         double worst = 0;
@@ -127,7 +105,7 @@ Row Run(const Settings& s, const PipelineConfig& config, const Clip& clip) {
         if (!ok) ++row.bad;
         boxes.push_back(b);
       }
-      const FrameMatch fm = MatchFrame(eval, static_cast<int>(t), clip.gt[t], boxes);
+      const FrameMatch fm = MatchFrame(eval, static_cast<int>(t), clip.moving[t], boxes);
       row.tp.push_back(fm.tp());
       row.num_gt.push_back(fm.num_gt);
       row.num_det.push_back(fm.num_det);
@@ -193,7 +171,7 @@ int Run(int argc, char** argv) {
   // The same clip without a fault: after the fault the scene (vehicles
   // entering, leaving) differs from the pre-fault frames, so recovery is
   // also measured against this run's recall on the same frames ("backR").
-  const Clip reference_clip = Simulate(s, "none");
+  const SimulatedClip reference_clip = Simulate(s, "none");
   std::vector<Row> reference;
   for (const Method& m : methods) {
     PipelineConfig config;
@@ -203,7 +181,7 @@ int Run(int argc, char** argv) {
     reference.push_back(Run(s, config, reference_clip));
   }
   for (const std::string& fault : faults) {
-    const Clip clip = Simulate(s, fault);
+    const SimulatedClip clip = Simulate(s, fault);
     const int fault_end = fault == "cut" ? s.fault_start + 1 : s.fault_start + s.fault_frames;
     for (size_t mi = 0; mi < std::size(methods); ++mi) {
       const Method& m = methods[mi];

@@ -21,6 +21,13 @@ Homography Normalized(const Homography& H) {
   return H * (1.0 / H(2, 2));
 }
 
+bool IsFinite(const Homography& H) {
+  for (int i = 0; i < 9; ++i) {
+    if (!std::isfinite(H.val[i])) return false;
+  }
+  return true;
+}
+
 std::vector<cv::Point2d> MappedCorners(const Homography& H, int w, int h) {
   return {Apply(H, {0.0, 0.0}), Apply(H, {double(w), 0.0}), Apply(H, {double(w), double(h)}),
           Apply(H, {0.0, double(h)})};

@@ -18,6 +18,8 @@ cv::Point2d Apply(const Homography& H, cv::Point2d p);
 Homography Normalized(const Homography& H);
 // The four image corners of a w x h frame mapped by H.
 std::vector<cv::Point2d> MappedCorners(const Homography& H, int w, int h);
+// True if all nine entries are finite.
+bool IsFinite(const Homography& H);
 
 // Rigid upright frame of a stack or ROI patch: patch pixel (u, v) maps to
 // image pixel x = image_from_patch * (u, v, 1).

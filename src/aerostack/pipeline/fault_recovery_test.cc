@@ -43,14 +43,7 @@ constexpr int kMaxRecoveryFrames = 30;
 // hundreds of px.
 constexpr double kMaxCornerErrorPx = 8.0;
 
-struct FaultClip {
-  std::vector<cv::Mat> frames;
-  std::vector<std::vector<GtObject>> gt;  // moving vehicles per frame
-  std::vector<Homography> H_true;
-  std::vector<bool> fault;
-};
-
-FaultClip SimulateFault(const std::string& fault) {
+SimulatedClip SimulateFault(const std::string& fault) {
   SimulationOptions options;
   options.preset = "urban";
   options.width = kWidth;
@@ -60,24 +53,7 @@ FaultClip SimulateFault(const std::string& fault) {
   options.fault = fault;
   options.fault_start = kFaultStart;
   options.fault_frames = kFaultFrames;
-  Simulator sim(options);
-  FaultClip clip;
-  SimulatedFrame f;
-  while (sim.Next(&f)) {
-    clip.frames.push_back(f.image.clone());
-    clip.gt.emplace_back();
-    for (const auto& o : f.objects)
-      if (o.moving) clip.gt.back().push_back(o.gt);
-    clip.H_true.push_back(f.H_curr_from_prev);
-    clip.fault.push_back(f.fault);
-  }
-  return clip;
-}
-
-bool Finite(const Homography& H) {
-  for (int i = 0; i < 9; ++i)
-    if (!std::isfinite(H.val[i])) return false;
-  return true;
+  return RenderClip(options);
 }
 
 double MaxCornerError(const Homography& a, const Homography& b) {
@@ -94,7 +70,7 @@ struct RunStats {
 };
 
 // Runs the pipeline over the clip and checks every frame's output on the way.
-RunStats RunAndCheck(const PipelineConfig& config, const FaultClip& clip, const std::string& what) {
+RunStats RunAndCheck(const PipelineConfig& config, const SimulatedClip& clip, const std::string& what) {
   Pipeline pipeline(config);
   RunStats stats;
   FrameResult result;
@@ -102,8 +78,8 @@ RunStats RunAndCheck(const PipelineConfig& config, const FaultClip& clip, const 
   for (size_t t = 0; t < clip.frames.size(); ++t) {
     EXPECT_NO_THROW(pipeline.Process(clip.frames[t], &result)) << what << " frame " << t;
     const MotionFrame& motion = result.motion;
-    EXPECT_TRUE(Finite(motion.H_curr_from_prev)) << what << " frame " << t;
-    if (motion.registered && t > 0 && Finite(motion.H_curr_from_prev)) {
+    EXPECT_TRUE(IsFinite(motion.H_curr_from_prev)) << what << " frame " << t;
+    if (motion.registered && t > 0 && IsFinite(motion.H_curr_from_prev)) {
       EXPECT_LT(MaxCornerError(motion.H_curr_from_prev, clip.H_true[t]), kMaxCornerErrorPx)
           << what << " frame " << t << ": registered with a wrong homography";
     }
@@ -118,7 +94,7 @@ RunStats RunAndCheck(const PipelineConfig& config, const FaultClip& clip, const 
           << what << " frame " << t << " box " << b.x << "," << b.y << " " << b.w << "x" << b.h;
       boxes.push_back(b);
     }
-    const FrameMatch m = MatchFrame(eval, static_cast<int>(t), clip.gt[t], boxes);
+    const FrameMatch m = MatchFrame(eval, static_cast<int>(t), clip.moving[t], boxes);
     stats.tp.push_back(m.tp());
     stats.num_gt.push_back(m.num_gt);
     stats.registered.push_back(motion.registered);
@@ -154,7 +130,7 @@ PipelineConfig Config(StackingMode stacking) {
 
 // The fault-free run per stacking mode, computed once.
 const RunStats& Reference(StackingMode stacking) {
-  static const FaultClip clip = SimulateFault("none");
+  static const SimulatedClip clip = SimulateFault("none");
   static const RunStats median = RunAndCheck(Config(StackingMode::kMedian), clip, "none median");
   static const RunStats off = RunAndCheck(Config(StackingMode::kOff), clip, "none off");
   return stacking == StackingMode::kMedian ? median : off;
@@ -164,7 +140,7 @@ class FaultRecovery : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(FaultRecovery, SegmentationRecoversWithAndWithoutStacking) {
   const std::string fault = GetParam();
-  const FaultClip clip = SimulateFault(fault);
+  const SimulatedClip clip = SimulateFault(fault);
   ASSERT_EQ(static_cast<int>(clip.frames.size()), kFrames);
   const int fault_end = fault == "cut" ? kFaultStart + 1 : kFaultStart + kFaultFrames;
   for (StackingMode stacking : {StackingMode::kMedian, StackingMode::kOff}) {

@@ -290,6 +290,22 @@ double Simulator::mean_traffic_speed_kmh() const {
   return n > 0 ? 3.6 * sum / n : 0.0;
 }
 
+SimulatedClip RenderClip(const SimulationOptions& options) {
+  Simulator sim(options);
+  SimulatedClip clip;
+  SimulatedFrame f;
+  while (sim.Next(&f)) {
+    clip.frames.push_back(f.image.clone());
+    clip.moving.emplace_back();
+    for (const SimulatedObject& o : f.objects) {
+      if (o.moving) clip.moving.back().push_back(o.gt);
+    }
+    clip.H_true.push_back(f.H_curr_from_prev);
+    clip.fault.push_back(f.fault);
+  }
+  return clip;
+}
+
 int Simulator::world_vehicle_count() const {
   return static_cast<int>(impl_->world->vehicles().size());
 }

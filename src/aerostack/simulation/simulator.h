@@ -192,4 +192,14 @@ class Simulator {
   std::unique_ptr<Impl> impl_;
 };
 
+// A whole simulated clip in memory (tests and benchmarks that run several
+// pipelines on the same frames).
+struct SimulatedClip {
+  std::vector<cv::Mat> frames;
+  std::vector<std::vector<GtObject>> moving;  // moving vehicles' ground truth per frame
+  std::vector<Homography> H_true;             // exact H_curr_from_prev per frame
+  std::vector<bool> fault;                    // a fault was injected into the frame
+};
+SimulatedClip RenderClip(const SimulationOptions& options);
+
 }  // namespace aerostack
