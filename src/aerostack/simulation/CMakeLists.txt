@@ -6,6 +6,7 @@ aerostack_add_library(NAME simulation
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc opencv_imgcodecs
        opencv_videoio)
 
+aerostack_add_test(NAME simulation/raster_test SOURCES raster_test.cc DEPS aerostack_simulation)
 aerostack_add_test(NAME simulation/simulator_test SOURCES simulator_test.cc
   DEPS aerostack_simulation)
 aerostack_add_test(NAME simulation/simulator_slow_test SOURCES simulator_slow_test.cc

@@ -1,6 +1,7 @@
-// Scanline rasterisation of convex polygons for the simulator. One routine
-// decides pixel ownership for both the rendered image and the label mask, so
-// the ground truth is exact by construction.
+// Scanline rasterisation of convex polygons for the simulator.
+// RasterizeConvex decides pixel ownership for the label mask, so the ground
+// truth is exact by construction; RasterizeConvexCoverage gives the rendered
+// image each pixel's covered area, so edges move by sub-pixel amounts.
 //
 // Pixel (c, r) belongs to a polygon iff its centre (c, r) lies inside it
 // (OpenCV's warpPerspective convention); a centre on a left or top edge is
@@ -50,6 +51,70 @@ void RasterizeConvex(const cv::Point2d* pts, int n, int width, int height, SpanF
 template <typename SpanFn>
 void RasterizeConvex(const std::vector<cv::Point2d>& pts, int width, int height, SpanFn&& span) {
   RasterizeConvex(pts.data(), static_cast<int>(pts.size()), width, height, span);
+}
+
+// Anti-aliased rasterisation for the rendered image (the label mask keeps
+// RasterizeConvex's pixel-centre ownership). Calls
+// cover(row, col_begin, col_end, const float* coverage) for each row of pixels
+// the convex polygon touches, clipped to [0, width) x [0, height);
+// coverage[c - col_begin] in [0, 1] is the fraction of the pixel's square
+// [c - 0.5, c + 0.5) x [r - 0.5, r + 0.5) inside the polygon, exact along x on
+// `subrows` evenly spaced lines through the square (a box filter, as a sensor
+// pixel integrates light). `scratch` is reused across calls.
+template <typename CoverFn>
+void RasterizeConvexCoverage(const cv::Point2d* pts, int n, int width, int height, int subrows,
+                             std::vector<float>* scratch, CoverFn&& cover) {
+  if (n < 3 || subrows < 1 || width < 1) return;
+  double ymin = pts[0].y, ymax = pts[0].y;
+  for (int i = 1; i < n; ++i) {
+    ymin = std::min(ymin, pts[i].y);
+    ymax = std::max(ymax, pts[i].y);
+  }
+  if (!(ymin < ymax)) return;  // also rejects NaN
+  if (static_cast<int>(scratch->size()) < width + 1) scratch->assign(width + 1, 0.f);
+  float* acc = scratch->data();
+  const int r0 = std::max(0, static_cast<int>(std::floor(ymin + 0.5)));
+  const int r1 = std::min(height - 1, static_cast<int>(std::floor(ymax + 0.5)));
+  const float weight = 1.f / subrows;
+  for (int r = r0; r <= r1; ++r) {
+    int lo = width, hi = -1;  // touched columns lo..hi
+    for (int s = 0; s < subrows; ++s) {
+      const double y = r - 0.5 + (s + 0.5) / subrows;
+      double xl = INFINITY, xr = -INFINITY;
+      for (int i = 0; i < n; ++i) {
+        const cv::Point2d& a = pts[i];
+        const cv::Point2d& b = pts[(i + 1) % n];
+        if ((a.y <= y && y < b.y) || (b.y <= y && y < a.y)) {
+          const double x = a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y);
+          xl = std::min(xl, x);
+          xr = std::max(xr, x);
+        }
+      }
+      // Pixel c covers [c, c + 1) after the half-pixel shift.
+      const double a = std::max(0.0, xl + 0.5), b = std::min(static_cast<double>(width), xr + 0.5);
+      if (!(a < b)) continue;
+      const int ca = static_cast<int>(a), cb = std::min(width - 1, static_cast<int>(b));
+      lo = std::min(lo, ca);
+      hi = std::max(hi, cb);
+      if (ca == cb) {
+        acc[ca] += static_cast<float>(b - a) * weight;
+        continue;
+      }
+      acc[ca] += static_cast<float>(ca + 1 - a) * weight;
+      for (int c = ca + 1; c < cb; ++c) acc[c] += weight;
+      acc[cb] += static_cast<float>(std::max(0.0, b - cb)) * weight;
+    }
+    if (lo > hi) continue;
+    cover(r, lo, hi + 1, acc + lo);
+    std::fill(acc + lo, acc + hi + 1, 0.f);
+  }
+}
+
+template <typename CoverFn>
+void RasterizeConvexCoverage(const std::vector<cv::Point2d>& pts, int width, int height,
+                             int subrows, std::vector<float>* scratch, CoverFn&& cover) {
+  RasterizeConvexCoverage(pts.data(), static_cast<int>(pts.size()), width, height, subrows,
+                          scratch, cover);
 }
 
 // Number of pixels the polygon owns on an unbounded pixel grid.

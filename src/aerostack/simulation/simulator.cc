@@ -123,6 +123,9 @@ void SimulationOptions::DescribeFields(OptionSet* set) {
            "relative scale change from the image centre to its edge (tilt)", Range{0, 0.1});
   set->Add("jitter_px", &jitter_px, "per-frame camera translation jitter (std. dev., px)",
            Range{0, 10});
+  set->Add("antialias_subrows", &antialias_subrows,
+           "anti-aliasing of vehicles and occluders: sample lines per pixel row, 0 = hard edges",
+           Range{0, 16});
   set->Add("blur_sigma_px", &blur_sigma_px, "Gaussian optics blur in px; 0 = off", Range{0, 5});
   set->Add("noise_sigma", &noise_sigma, "Gaussian sensor noise in grey levels", Range{0, 40});
   set->Add("vignetting", &vignetting, "relative darkening at the image corners; 0 = off",
@@ -188,6 +191,7 @@ struct Simulator::Impl {
   std::vector<SimulatedObject> last_objects;
   std::vector<std::vector<cv::Point2d>> last_occluders;
   std::vector<cv::Point2d> outline_world, outline_img, scratch;
+  std::vector<float> coverage;
   std::vector<simulation::Occluder::Detail> details;
   std::vector<int> drawn;
   std::vector<std::vector<cv::Point2d>> drawn_polygons;
@@ -336,9 +340,44 @@ void Simulator::Impl::Render(const cv::Matx33d& G, int frame_index,
     out->resize(in.size());
     for (size_t i = 0; i < in.size(); ++i) (*out)[i] = Apply(G, in[i]);
   };
+  // Draws a polygon into the image: hard edges, or blended by pixel coverage.
+  const int subrows = o.antialias_subrows;
   auto fill = [&](const std::vector<cv::Point2d>& poly, uint8_t grey) {
+    if (subrows == 0) {
+      simulation::RasterizeConvex(poly, W, H, [&](int r, int c0, int c1) {
+        std::fill(image.ptr<uint8_t>(r) + c0, image.ptr<uint8_t>(r) + c1, grey);
+      });
+      return;
+    }
+    simulation::RasterizeConvexCoverage(
+        poly, W, H, subrows, &coverage, [&](int r, int c0, int c1, const float* a) {
+          uint8_t* row = image.ptr<uint8_t>(r);
+          for (int c = c0; c < c1; ++c) {
+            const float v = row[c] + a[c - c0] * (static_cast<float>(grey) - row[c]);
+            row[c] = static_cast<uint8_t>(v + 0.5f);
+          }
+        });
+  };
+  auto shade = [&](const std::vector<cv::Point2d>& poly) {
+    if (subrows == 0) {
+      simulation::RasterizeConvex(poly, W, H, [&](int r, int c0, int c1) {
+        uint8_t* row = image.ptr<uint8_t>(r);
+        for (int c = c0; c < c1; ++c) row[c] = shadow_lut[row[c]];
+      });
+      return;
+    }
+    simulation::RasterizeConvexCoverage(
+        poly, W, H, subrows, &coverage, [&](int r, int c0, int c1, const float* a) {
+          uint8_t* row = image.ptr<uint8_t>(r);
+          for (int c = c0; c < c1; ++c) {
+            const float v = row[c] + a[c - c0] * (static_cast<float>(shadow_lut[row[c]]) - row[c]);
+            row[c] = static_cast<uint8_t>(v + 0.5f);
+          }
+        });
+  };
+  auto label = [&](const std::vector<cv::Point2d>& poly, int32_t id) {
     simulation::RasterizeConvex(poly, W, H, [&](int r, int c0, int c1) {
-      std::fill(image.ptr<uint8_t>(r) + c0, image.ptr<uint8_t>(r) + c1, grey);
+      std::fill(labels.ptr<int32_t>(r) + c0, labels.ptr<int32_t>(r) + c1, id);
     });
   };
 
@@ -357,16 +396,10 @@ void Simulator::Impl::Render(const cv::Matx33d& G, int frame_index,
     const cv::Point2d shift = sun * simulation::World::BodyHeight(v);
     for (const auto& q : outline_world) scratch.push_back(q + shift);
     project(simulation::ConvexHull(scratch), &outline_img);
-    simulation::RasterizeConvex(outline_img, W, H, [&](int r, int c0, int c1) {
-      uint8_t* row = image.ptr<uint8_t>(r);
-      for (int c = c0; c < c1; ++c) row[c] = shadow_lut[row[c]];
-    });
+    shade(outline_img);
     project(outline_world, &drawn_polygons[k]);
-    const int id = v.id;
-    simulation::RasterizeConvex(drawn_polygons[k], W, H, [&](int r, int c0, int c1) {
-      std::fill(image.ptr<uint8_t>(r) + c0, image.ptr<uint8_t>(r) + c1, v.look.body);
-      std::fill(labels.ptr<int32_t>(r) + c0, labels.ptr<int32_t>(r) + c1, id);
-    });
+    fill(drawn_polygons[k], v.look.body);
+    label(drawn_polygons[k], v.id);
     simulation::World::BodyDetails(v, &details);
     for (const auto& d : details) {
       project(d.polygon, &outline_img);
@@ -379,10 +412,8 @@ void Simulator::Impl::Render(const cv::Matx33d& G, int frame_index,
     if ((occ.bounds & view).area() <= 0) continue;
     project(occ.outline, &outline_img);
     occluders->push_back(outline_img);
-    simulation::RasterizeConvex(outline_img, W, H, [&](int r, int c0, int c1) {
-      std::fill(image.ptr<uint8_t>(r) + c0, image.ptr<uint8_t>(r) + c1, occ.grey);
-      std::fill(labels.ptr<int32_t>(r) + c0, labels.ptr<int32_t>(r) + c1, 0);
-    });
+    fill(outline_img, occ.grey);
+    label(outline_img, 0);
     for (const auto& d : occ.details) {
       project(d.polygon, &outline_img);
       fill(outline_img, d.grey);

@@ -15,6 +15,11 @@
 // world texture; each frame warps it with the camera, then draws vehicles
 // (shadow, body, windows/roof), then occluders (tree canopies, power lines,
 // bridges), then blur, noise, optional vignetting and JPEG compression.
+// Vehicles and occluders are blended by pixel-area coverage
+// (antialias_subrows); with hard edges they moved in whole-pixel steps while
+// the ground moved smoothly, and the tracker saw power lines and car edges
+// jitter against the ground (0.97 spurious motion clusters per frame on
+// urban, against 0.1 anti-aliased).
 //
 // Pixel convention: pixel (c, r) has its centre at (c, r) for homographies and
 // polygons (OpenCV's warpPerspective convention); a polygon owns pixel (c, r)
@@ -121,6 +126,12 @@ struct SimulationOptions {
   double jitter_px = 0.3;     // per-frame translation jitter (std. dev., px); guess
 
   // Sensor.
+  // Vehicles and occluders are drawn with their pixel-area coverage, sampled
+  // on this many lines per pixel row (a sensor pixel integrates light, so an
+  // edge moving 0.2 px moves the image 0.2 px); 0 = hard edges (a pixel takes
+  // the colour of the polygon holding its centre, so edges move in whole
+  // pixels). The label mask always uses pixel centres.
+  int antialias_subrows = 4;
   double blur_sigma_px = 0.7;  // optics blur; guess for a slightly soft sensor
   double noise_sigma = 2.0;    // grey levels, Gaussian; guess
   double vignetting = 0.0;     // relative darkening at the corners; 0 = off
