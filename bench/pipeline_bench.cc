@@ -8,6 +8,10 @@
 //
 //   build/bench/pipeline_bench [--frames 150] [--sizes 1280x720,1920x1080]
 //                              [--presets urban,dense] [--cache DIR]
+//                              [--set section.key=value ...]
+//
+// Clips are cached under --cache by preset, size and length, and rendered
+// again when their scene.toml differs from the simulator's current config.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +27,7 @@
 #include <fmt/core.h>
 
 #include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/io/config.h"
 #include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/sequence_writer.h"
@@ -44,9 +49,34 @@ struct Row {
   std::vector<std::pair<std::string, double>> stage_ms;  // per frame
 };
 
+// Option assignments from --set, applied to every configuration.
+std::vector<std::string> g_assignments;
+
+template <typename O>
+void Bind(O* options, std::vector<std::unique_ptr<OptionSet>>* sets) {
+  sets->push_back(std::make_unique<OptionSet>(O::kSection));
+  options->DescribeFields(sets->back().get());
+}
+
+void ApplyAssignments(PipelineConfig* config) {
+  std::vector<std::unique_ptr<OptionSet>> owned;
+  Bind(&config->pipeline, &owned);
+  Bind(&config->registration, &owned);
+  Bind(&config->motion, &owned);
+  Bind(&config->segmentation, &owned);
+  Bind(&config->detector, &owned);
+  Bind(&config->postprocess, &owned);
+  Bind(&config->stacking, &owned);
+  std::vector<OptionSet*> sets;
+  for (auto& s : owned) sets.push_back(s.get());
+  for (const auto& a : g_assignments) ApplyAssignment(a, sets);
+  config->Check();
+}
+
 // Runs one configuration in this (child) process and writes a Row as text.
 std::string RunOne(const Config& c, const std::string& video, const std::string& gt_path) {
   PipelineConfig config;
+  ApplyAssignments(&config);
   config.pipeline.method = c.method;
   config.pipeline.stacking = c.stacking;
   config.pipeline.threads = c.threads;
@@ -118,12 +148,22 @@ int main(int argc, char** argv) {
   app.add_option("--methods", methods, "segmentation,detector")->capture_default_str();
   app.add_option("--cache", cache, "folder for the simulated clips")->capture_default_str();
   app.add_flag("--no-baseline", no_baseline, "skip the baseline-diff rows");
+  app.add_option("--set", g_assignments, "override a pipeline option: section.key=value");
   CLI11_PARSE(app, argc, argv);
+  try {
+    PipelineConfig check;
+    ApplyAssignments(&check);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pipeline_bench: %s\n", e.what());
+    return 2;
+  }
 
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
   std::printf("# aerostack pipeline benchmark: %d frames per clip, %d cores\n", frames, cores);
-  std::printf("# command: pipeline_bench --frames %d --sizes %s --presets %s --methods %s\n", frames,
-              sizes.c_str(), presets.c_str(), methods.c_str());
+  std::string set_text;
+  for (const auto& a : g_assignments) set_text += " --set " + a;
+  std::printf("# command: pipeline_bench --frames %d --sizes %s --presets %s --methods %s%s\n",
+              frames, sizes.c_str(), presets.c_str(), methods.c_str(), set_text.c_str());
   std::printf("| size | preset | method | stacking | threads | fps | ms/frame by stage | read wait | peak RSS MB | P | R | f |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& size : SplitFields(sizes)) {
@@ -136,13 +176,15 @@ int main(int argc, char** argv) {
       const fs::path dir = fs::path(cache) / fmt::format("{}_{}x{}_{}", preset, w, h, frames);
       const std::string video = (dir / "clip.avi").string();
       const std::string gt = (dir / "gt_moving.txt").string();
-      if (!fs::exists(video) || !fs::exists(gt)) {
-        SimulationOptions sim;
-        sim.preset = preset;
-        sim.width = w;
-        sim.height = h;
-        sim.frames = frames;
-        sim.seed = 1;
+      SimulationOptions sim;
+      sim.preset = preset;
+      sim.width = w;
+      sim.height = h;
+      sim.frames = frames;
+      sim.seed = 1;
+      const fs::path scene = dir / "scene.toml";
+      if (!fs::exists(video) || !fs::exists(gt) || !fs::exists(scene) ||
+          ReadTextFile(scene.string(), "scene") != FormatSimulationConfig(sim)) {
         SimulationWriteOptions write;
         write.write_frames = false;
         write.video_path = video;

@@ -5,13 +5,14 @@
 // recall by speed band on `urban` and `parked` (1280x720, 150 frames, so the
 // test stays under ~60 s in Release; the issue asks for 400 frames:
 // ScoreSimulation in motion_acceptance.h scores any length).
-// Asserted: no frame unregistered, the figures are finite and in range, and
-// regression bounds a margin away from the figures measured with the
-// current defaults (urban / parked: recall 0.951 / 0.888, spurious 0.97 /
-// 1.07 per frame, corner error median 0.079 / 0.068 px, p99 0.33 / 0.30 px).
-// The issue's numeric targets (corner error median < 0.05 px, p99 < 0.3 px,
-// recall >= 0.97, spurious < 0.2/frame) are printed as "met" / "NOT met";
-// the current defaults do not reach them, so they are not asserted.
+// Asserted: no frame unregistered, the figures are finite and in range, the
+// issue's registration and spurious-cluster targets (corner error median
+// < 0.05 px, p99 < 0.3 px, < 0.2 spurious clusters per frame), which the
+// defaults meet on both presets (measured on these 150 frames: urban 0.041 /
+// 0.24 px, 0.08 per frame; parked 0.032 / 0.10 px, 0.11 per frame), and a
+// regression bound on recall a margin below the measured urban 0.971 /
+// parked 0.918. The recall target (>= 0.97) is printed as "met" / "NOT met";
+// parked does not reach it, so it is not asserted.
 #include "aerostack/motion/motion_acceptance.h"
 
 #include <gtest/gtest.h>
@@ -26,7 +27,8 @@ using testing::ScoreSimulation;
 
 constexpr int kFrames = 150;
 
-// Regression bounds (not the issue's targets), see the header comment.
+// The issue's targets for registration and spurious clusters; a regression
+// bound for recall (see the header comment).
 struct Bounds {
   double min_recall10;
   double max_spurious_per_frame;
@@ -63,13 +65,13 @@ void Check(const MotionScore& s, const Bounds& b) {
 TEST(MotionAcceptanceTest, Urban) {
   const MotionScore s = ScoreSimulation(Preset("urban"), RegistrationOptions{}, MotionOptions{});
   s.Print("urban 1280x720");
-  Check(s, {0.93, 1.4, 0.1, 0.6});
+  Check(s, {0.95, 0.2, 0.05, 0.3});
 }
 
 TEST(MotionAcceptanceTest, Parked) {
   const MotionScore s = ScoreSimulation(Preset("parked"), RegistrationOptions{}, MotionOptions{});
   s.Print("parked 1280x720");
-  Check(s, {0.87, 1.4, 0.1, 0.5});
+  Check(s, {0.89, 0.2, 0.05, 0.3});
 }
 
 }  // namespace

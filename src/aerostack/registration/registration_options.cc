@@ -43,6 +43,10 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
   set->Add("subpix_epsilon", &subpix_epsilon, "cornerSubPix convergence, px", Range{1e-6, 1.0});
   set->Add("lk_window", &lk_window, "KLT window side, px (odd)", Range{3, 99});
   set->Add("lk_levels", &lk_levels, "KLT pyramid levels above full resolution", Range{0, 8});
+  set->Add("lk_levels_predicted", &lk_levels_predicted,
+           "KLT pyramid levels when starting from the predicted position (-1 = lk_levels); "
+           "a frame that does not register is tracked again with lk_levels",
+           Range{-1, 8});
   set->Add("lk_iterations", &lk_iterations, "KLT iterations per level", Range{1, 1000});
   set->Add("lk_epsilon", &lk_epsilon, "KLT convergence, px", Range{1e-6, 10.0});
   set->Add("lk_min_eigen", &lk_min_eigen, "KLT minimum eigenvalue (OpenCV units)", Range{0.0, 1.0});

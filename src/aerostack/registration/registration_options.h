@@ -40,14 +40,22 @@ struct RegistrationOptions {
   // Harris k in R = det M - k (tr M)^2 (METHOD.md: 0.04).
   double harris_k = 0.04;
   // Corners need R >= quality_level * max R of the frame (METHOD.md: 0.001,
-  // low on purpose so that many features are found).
-  double quality_level = 0.001;
+  // low on purpose so that many features are found). R grows with the 4th
+  // power of contrast, so against white lane markings 0.001 leaves a dark
+  // car on dark asphalt (contrast ~15 grey levels) without corners. 0.0003
+  // [GUESS, measured]: on simulated urban / parked (400 frames) motion
+  // cluster recall 0.932 -> 0.960 / 0.791 -> 0.869 and corner error median
+  // 0.052 -> 0.040 / 0.035 -> 0.032 px; 0.0001 gives 0.965 / 0.906 but
+  // twice the tracks (KLT time) at 1280x720.
+  double quality_level = 0.0003;
   // Förstner roundness q = 4 det M / (tr M)^2 in [0, 1]; corners with a
   // smaller q are dropped (ip_fop default 0.3; 0 disables the filter).
   double min_roundness = 0.3;
   // Corners closer than this to the image border are not detected, px
-  // [GUESS: a KLT window must fit inside the image].
-  int border_px = 8;
+  // [GUESS: half the 11 px KLT window plus the Sobel radius]. 8 before: a
+  // bus driving along the bottom edge of simulated calm had no corners
+  // (motion recall 0.926 -> 0.945 with 6; urban 0.960 -> 0.964).
+  int border_px = 6;
   // cornerSubPix half window (2 -> 5x5), iterations and epsilon (METHOD.md).
   int subpix_half_window = 2;
   int subpix_iterations = 20;
@@ -59,6 +67,14 @@ struct RegistrationOptions {
   int lk_window = 11;
   // Pyramid levels above the full-resolution image (METHOD.md: 3).
   int lk_levels = 3;
+  // Levels used when KLT starts from the position the previous homography
+  // predicts (predict_motion): what is left to find is the object's own
+  // motion (<= ~3 px/frame at 0.3 m/px, 25 Hz) plus jitter, which one level
+  // of an 11 px window covers. If that frame does not register, KLT runs
+  // again with lk_levels. [GUESS] 1: the simulated presets register as
+  // accurately as with 3 and KLT takes about half the time
+  // (bench/motion_accuracy_bench); -1 = always lk_levels.
+  int lk_levels_predicted = 1;
   int lk_iterations = 20;
   double lk_epsilon = 0.03;
   // Minimum eigenvalue of the LK normal matrix (OpenCV default 1e-4).

@@ -82,30 +82,48 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
         fwd_pts_[i] = prev_pts_[i];
       }
     }
-    watch.Restart();
-    cv::calcOpticalFlowPyrLK(pyr_prev_, pyr_curr_, prev_pts_, fwd_pts_, fwd_status_, cv::noArray(),
-                             win, options_.lk_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
-                             options_.lk_min_eigen);
-    timings_.lk_forward_ms = watch.ElapsedMs();
-    // Forward survivors (converged, inside the image) give the homography;
-    // RANSAC copes with the few bad tracks the backward check would remove.
-    watch.Restart();
-    const float max_x = static_cast<float>(size_.width - 1);
-    const float max_y = static_cast<float>(size_.height - 1);
-    good_index_.clear();
-    good_prev_.clear();
-    good_curr_.clear();
-    for (int i = 0; i < n; ++i) {
-      if (!fwd_status_[i]) continue;
-      const cv::Point2f& p = fwd_pts_[i];
-      if (!(p.x >= 0.f && p.y >= 0.f && p.x <= max_x && p.y <= max_y)) continue;
-      good_index_.push_back(i);
-      good_prev_.push_back(prev_pts_[i]);
-      good_curr_.push_back(p);
+    // With a prediction, KLT first searches only the top lk_levels_predicted
+    // levels' worth of displacement; a frame that does not register that way
+    // is tracked again from the prediction with all lk_levels.
+    int levels = options_.lk_levels;
+    if (predict && options_.lk_levels_predicted >= 0) {
+      levels = std::min(levels, options_.lk_levels_predicted);
     }
-    HomographyEstimate est =
-        EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
-    timings_.homography_ms = watch.ElapsedMs();
+    HomographyEstimate est;
+    for (;;) {
+      watch.Restart();
+      cv::calcOpticalFlowPyrLK(pyr_prev_, pyr_curr_, prev_pts_, fwd_pts_, fwd_status_,
+                               cv::noArray(), win, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
+                               options_.lk_min_eigen);
+      timings_.lk_forward_ms += watch.ElapsedMs();
+      // Forward survivors (converged, inside the image) give the homography;
+      // RANSAC copes with the few bad tracks the backward check would remove.
+      watch.Restart();
+      const float max_x = static_cast<float>(size_.width - 1);
+      const float max_y = static_cast<float>(size_.height - 1);
+      good_index_.clear();
+      good_prev_.clear();
+      good_curr_.clear();
+      for (int i = 0; i < n; ++i) {
+        if (!fwd_status_[i]) continue;
+        const cv::Point2f& p = fwd_pts_[i];
+        if (!(p.x >= 0.f && p.y >= 0.f && p.x <= max_x && p.y <= max_y)) continue;
+        good_index_.push_back(i);
+        good_prev_.push_back(prev_pts_[i]);
+        good_curr_.push_back(p);
+      }
+      est = EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
+      timings_.homography_ms += watch.ElapsedMs();
+      if (est.success || levels >= options_.lk_levels) break;
+      levels = options_.lk_levels;
+      ++timings_.full_pyramid_retries;
+      for (int i = 0; i < n; ++i) {
+        const cv::Point2d q = Apply(last_H_, cv::Point2d(prev_pts_[i]));
+        fwd_pts_[i] = std::isfinite(q.x) && std::isfinite(q.y)
+                          ? cv::Point2f(static_cast<float>(q.x), static_cast<float>(q.y))
+                          : prev_pts_[i];
+      }
+    }
 
     // Backward check (t -> t-1) on every track, or with
     // fb_check_subsample = k > 1 only on the tracks that could become motion
@@ -145,7 +163,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     back_pts_ = check_prev_;
     if (!check_curr_.empty()) {
       cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, check_curr_, back_pts_, back_status_,
-                               cv::noArray(), win, options_.lk_levels, criteria,
+                               cv::noArray(), win, levels, criteria,
                                cv::OPTFLOW_USE_INITIAL_FLOW, options_.lk_min_eigen);
     }
     timings_.lk_backward_ms = watch.ElapsedMs();

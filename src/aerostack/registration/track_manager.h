@@ -44,6 +44,7 @@ struct RegistrationTimings {
   double bookkeeping_ms = 0;
   double total_ms = 0;
   int backward_checked = 0;  // tracks given the backward KLT check
+  int full_pyramid_retries = 0;  // 1: tracked again with all lk_levels (lk_levels_predicted failed)
 };
 
 struct RegistrationResult {

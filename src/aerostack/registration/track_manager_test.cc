@@ -55,6 +55,31 @@ TEST(TrackManagerTest, BackwardCheckOnCandidatesAndASubsample) {
   }
 }
 
+// KLT starts from the previous homography's prediction with one pyramid
+// level; when the camera suddenly moves ~15 px more than predicted (frames
+// 6..14 skipped), that fails and the frame is tracked again with all levels.
+TEST(TrackManagerTest, UnpredictedJumpIsTrackedAgainWithTheFullPyramid) {
+  const SyntheticScene scene = StaticScene();
+  RegistrationOptions options;
+  options.max_features = 1500;
+  ASSERT_EQ(options.lk_levels_predicted, 1);
+  TrackManager tracks(options);
+  for (int t = 0; t <= 5; ++t) {
+    const RegistrationResult r = tracks.Process(scene.Render(t).image);
+    if (t > 0) {
+      ASSERT_TRUE(r.registered) << "frame " << t;
+      EXPECT_EQ(tracks.timings().full_pyramid_retries, 0) << "frame " << t;
+    }
+  }
+  Homography H_15_from_5 = Homography::eye();
+  for (int t = 6; t <= 15; ++t) H_15_from_5 = scene.Render(t).H_curr_from_prev * H_15_from_5;
+  const auto frame = scene.Render(15);
+  const RegistrationResult r = tracks.Process(frame.image);
+  ASSERT_TRUE(r.registered) << r.failure;
+  EXPECT_EQ(tracks.timings().full_pyramid_retries, 1);
+  EXPECT_LT(CornerError(r.H_curr_from_prev, H_15_from_5, frame.image.size()), 0.1);
+}
+
 TEST(TrackManagerTest, RegistersAKnownCameraMotion) {
   const SyntheticScene scene = StaticScene();
   RegistrationOptions options;
