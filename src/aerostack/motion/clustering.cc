@@ -18,8 +18,10 @@ int SingleLinkage::Find(int i) {
 
 int SingleLinkage::Cluster(const std::vector<cv::Point2d>& positions,
                            const std::vector<cv::Point2d>& velocities, double max_distance,
-                           double max_velocity_difference, std::vector<int>* labels) {
+                           double max_along, double max_velocity_difference,
+                           std::vector<int>* labels) {
   AEROSTACK_CHECK(labels != nullptr && positions.size() == velocities.size());
+  max_along = std::max(max_along, max_distance);
   const int n = static_cast<int>(positions.size());
   labels->assign(n, -1);
   if (n == 0) return 0;
@@ -36,10 +38,10 @@ int SingleLinkage::Cluster(const std::vector<cv::Point2d>& positions,
     max_x = std::max(max_x, p.x);
     max_y = std::max(max_y, p.y);
   }
-  // Cells slightly larger than max_distance, so that rounding cannot put two
+  // Cells slightly larger than max_along, so that rounding cannot put two
   // linked vectors two cells apart, and at most ~1e9 cells per axis.
   const double extent = std::max(max_x - min_x, max_y - min_y);
-  const double cell = std::max({max_distance * (1.0 + 1e-9), extent * 1e-9, 1e-12});
+  const double cell = std::max({max_along * (1.0 + 1e-9), extent * 1e-9, 1e-12});
   constexpr int64_t kStride = int64_t{1} << 31;
   auto col_of = [&](const cv::Point2d& p) { return static_cast<int64_t>((p.x - min_x) / cell); };
   auto row_of = [&](const cv::Point2d& p) { return static_cast<int64_t>((p.y - min_y) / cell); };
@@ -51,7 +53,20 @@ int SingleLinkage::Cluster(const std::vector<cv::Point2d>& positions,
             [&](int a, int b) { return keys_[a] < keys_[b] || (keys_[a] == keys_[b] && a < b); });
 
   const double d2 = max_distance * max_distance;
+  const double a2 = max_along * max_along;
+  const bool isotropic = max_along == max_distance;
   const double v2 = max_velocity_difference * max_velocity_difference;
+  // d inside the ellipse: (d.u)^2 / a2 + (d x u)^2 / d2 <= 1 with u = s / |s|,
+  // multiplied through by |s|^2 a2 d2 (no division, no square root).
+  auto linked = [&](const cv::Point2d& dp, const cv::Point2d& s) {
+    const double dd = dp.x * dp.x + dp.y * dp.y;
+    if (dd <= d2) return true;
+    if (isotropic || dd > a2) return false;
+    const double s2 = s.x * s.x + s.y * s.y;
+    if (!(s2 > 0)) return false;
+    const double along = dp.x * s.x + dp.y * s.y, across = dp.x * s.y - dp.y * s.x;
+    return along * along * d2 + across * across * a2 <= s2 * a2 * d2;
+  };
   auto key_less = [&](int idx, int64_t key) { return keys_[idx] < key; };
   for (int i = 0; i < n; ++i) {
     const int64_t r = row_of(positions[i]);
@@ -64,10 +79,9 @@ int SingleLinkage::Cluster(const std::vector<cv::Point2d>& positions,
       for (; it != order_.end() && keys_[*it] <= hi; ++it) {
         const int j = *it;
         if (j <= i) continue;
-        const cv::Point2d dp = positions[i] - positions[j];
-        if (dp.x * dp.x + dp.y * dp.y > d2) continue;
         const cv::Point2d dv = velocities[i] - velocities[j];
         if (dv.x * dv.x + dv.y * dv.y > v2) continue;
+        if (!linked(positions[i] - positions[j], velocities[i] + velocities[j])) continue;
         int a = Find(i), b = Find(j);
         if (a == b) continue;
         if (size_[a] < size_[b]) std::swap(a, b);

@@ -9,9 +9,9 @@
 // issue's registration and spurious-cluster targets (corner error median
 // < 0.05 px, p99 < 0.3 px, < 0.2 spurious clusters per frame), which the
 // defaults meet on both presets (measured on these 150 frames: urban 0.041 /
-// 0.24 px, 0.08 per frame; parked 0.032 / 0.10 px, 0.11 per frame), and a
-// regression bound on recall a margin below the measured urban 0.971 /
-// parked 0.918. The recall target (>= 0.97) is printed as "met" / "NOT met";
+// 0.24 px, 0.04 per frame; parked 0.032 / 0.10 px, 0.09 per frame), and a
+// regression bound on recall a margin below the measured urban 0.978 /
+// parked 0.946. The recall target (>= 0.97) is printed as "met" / "NOT met";
 // parked does not reach it, so it is not asserted.
 #include "aerostack/motion/motion_acceptance.h"
 
@@ -65,13 +65,13 @@ void Check(const MotionScore& s, const Bounds& b) {
 TEST(MotionAcceptanceTest, Urban) {
   const MotionScore s = ScoreSimulation(Preset("urban"), RegistrationOptions{}, MotionOptions{});
   s.Print("urban 1280x720");
-  Check(s, {0.95, 0.2, 0.05, 0.3});
+  Check(s, {0.96, 0.2, 0.05, 0.3});
 }
 
 TEST(MotionAcceptanceTest, Parked) {
   const MotionScore s = ScoreSimulation(Preset("parked"), RegistrationOptions{}, MotionOptions{});
   s.Print("parked 1280x720");
-  Check(s, {0.89, 0.2, 0.05, 0.3});
+  Check(s, {0.92, 0.2, 0.05, 0.3});
 }
 
 }  // namespace

@@ -78,7 +78,7 @@ class MotionDetector {
   MotionOptions options_;
   TrackManager tracks_;
   double min_speed_px_, max_speed_px_;
-  double cluster_distance_px_, cluster_velocity_px_;
+  double cluster_distance_px_, cluster_length_px_, cluster_velocity_px_;
   double roi_extend_length_px_, roi_extend_width_px_;
   SingleLinkage linkage_;
   std::vector<cv::Point2d> positions_, velocities_;

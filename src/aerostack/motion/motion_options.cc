@@ -21,6 +21,10 @@ void MotionOptions::DescribeFields(OptionSet* set) {
            Range{0.0, 100.0});
   set->Add("cluster_distance_m", &cluster_distance_m, "single-linkage position threshold, m",
            Range{0.0, 1000.0});
+  set->Add("cluster_length_m", &cluster_length_m,
+           "single-linkage position threshold along the motion, m (>= cluster_distance_m; "
+           "equal = isotropic)",
+           Range{0.0, 1000.0});
   set->Add("cluster_speed_kmh", &cluster_speed_kmh,
            "single-linkage velocity-difference threshold, km/h", Range{0.0, 1000.0});
   set->Add("min_cluster_members", &min_cluster_members, "motion vectors a cluster needs",
@@ -39,6 +43,8 @@ void MotionOptions::Check() const {
   CheckFields(*this);
   CheckOption(max_speed_kmh > min_speed_kmh, kSection, "max_speed_kmh", max_speed_kmh,
               "must exceed motion.min_speed_kmh");
+  CheckOption(cluster_length_m >= cluster_distance_m, kSection, "cluster_length_m",
+              cluster_length_m, "must be at least motion.cluster_distance_m");
 }
 
 }  // namespace aerostack

@@ -48,6 +48,16 @@ struct MotionOptions {
   // speed at which the paper's Fig. 5 still merged two cars [GUESS].
   double cluster_distance_m = 2.5;
   double cluster_speed_kmh = 15.0;
+  // Along their common direction, linked vectors may be up to this far apart
+  // (an ellipse with semi-axes cluster_length_m along and cluster_distance_m
+  // across the motion; clustering.h). cluster_distance_m = isotropic, as in
+  // METHOD.md. 5 m, a car length [GUESS, measured]: a bus on simulated calm
+  // came out as three 3-vector clusters that outlier removal dropped.
+  // Simulated, 400 frames, 2.5 -> 5: motion recall urban 0.964 -> 0.972,
+  // parked 0.872 -> 0.918; merge rate 0.106 -> 0.144 (urban); segmentation f
+  // calm 0.855 -> 0.915, urban 0.731 -> 0.764; detector 0.853 -> 0.877,
+  // 0.780 -> 0.795. 7 m merged more (0.174) for +0.001 recall.
+  double cluster_length_m = 5.0;
   // Clusters need at least this many vectors (METHOD.md 3; the paper needs
   // 2 for the stack alignment, masters have 3..50).
   int min_cluster_members = 3;
