@@ -16,6 +16,24 @@
 
 namespace aerostack::simulation {
 
+// The x interval [*xl, *xr] where the horizontal line at y crosses the convex
+// polygon `pts` (an edge owns its lower end, not its upper one); false if the
+// line misses it.
+inline bool SpanAt(const cv::Point2d* pts, int n, double y, double* xl, double* xr) {
+  *xl = INFINITY;
+  *xr = -INFINITY;
+  for (int i = 0; i < n; ++i) {
+    const cv::Point2d& a = pts[i];
+    const cv::Point2d& b = pts[(i + 1) % n];
+    if ((a.y <= y && y < b.y) || (b.y <= y && y < a.y)) {
+      const double x = a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y);
+      *xl = std::min(*xl, x);
+      *xr = std::max(*xr, x);
+    }
+  }
+  return *xl < *xr;
+}
+
 // Calls span(row, col_begin, col_end) for each row of pixels inside the convex
 // polygon `pts` (any winding), clipped to [0, width) x [0, height); the span
 // holds the columns col_begin <= c < col_end (never empty).
@@ -31,17 +49,8 @@ void RasterizeConvex(const cv::Point2d* pts, int n, int width, int height, SpanF
   const int r0 = std::max(0, static_cast<int>(std::ceil(ymin)));
   const int r1 = std::min(height - 1, static_cast<int>(std::ceil(ymax)) - 1);
   for (int r = r0; r <= r1; ++r) {
-    double xl = INFINITY, xr = -INFINITY;
-    for (int i = 0; i < n; ++i) {
-      const cv::Point2d& a = pts[i];
-      const cv::Point2d& b = pts[(i + 1) % n];
-      if ((a.y <= r && r < b.y) || (b.y <= r && r < a.y)) {
-        const double x = a.x + (r - a.y) * (b.x - a.x) / (b.y - a.y);
-        xl = std::min(xl, x);
-        xr = std::max(xr, x);
-      }
-    }
-    if (!(xl < xr)) continue;
+    double xl, xr;
+    if (!SpanAt(pts, n, r, &xl, &xr)) continue;
     const int c0 = std::max(0, static_cast<int>(std::ceil(xl)));
     const int c1 = std::min(width, static_cast<int>(std::ceil(xr)));
     if (c0 < c1) span(r, c0, c1);
@@ -79,17 +88,8 @@ void RasterizeConvexCoverage(const cv::Point2d* pts, int n, int width, int heigh
   for (int r = r0; r <= r1; ++r) {
     int lo = width, hi = -1;  // touched columns lo..hi
     for (int s = 0; s < subrows; ++s) {
-      const double y = r - 0.5 + (s + 0.5) / subrows;
-      double xl = INFINITY, xr = -INFINITY;
-      for (int i = 0; i < n; ++i) {
-        const cv::Point2d& a = pts[i];
-        const cv::Point2d& b = pts[(i + 1) % n];
-        if ((a.y <= y && y < b.y) || (b.y <= y && y < a.y)) {
-          const double x = a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y);
-          xl = std::min(xl, x);
-          xr = std::max(xr, x);
-        }
-      }
+      double xl, xr;
+      if (!SpanAt(pts, n, r - 0.5 + (s + 0.5) / subrows, &xl, &xr)) continue;
       // Pixel c covers [c, c + 1) after the half-pixel shift.
       const double a = std::max(0.0, xl + 0.5), b = std::min(static_cast<double>(width), xr + 0.5);
       if (!(a < b)) continue;
