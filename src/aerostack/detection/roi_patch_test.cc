@@ -173,5 +173,34 @@ TEST(RoiPatch, MapToImageGivesHullOfRotatedBox) {
   EXPECT_NEAR(d.center().y, 0, 1e-9);
 }
 
+TEST(RoiPatch, KeepBoxNearestMasterKeepsTheBoxAtTheMaster) {
+  SearchPatch patch;
+  patch.image = cv::Mat(40, 20, CV_8UC1, cv::Scalar(127));
+  patch.image_from_patch = Affine2(1, 0, 100, 0, 1, 50);  // patch (0, 0) -> image (100, 50)
+  const std::vector<ScoredBox> boxes = {{{2, 2, 4, 4}, 0.9}, {{5, 20, 6, 10}, 0.5},
+                                        {{12, 30, 4, 4}, 0.7}};
+  // Master inside the second box (image 105..111 x 70..80).
+  patch.master_position = {107, 75};
+  std::vector<ScoredBox> kept = boxes;
+  KeepBoxNearestMaster(patch, 1.0, &kept);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].box, boxes[1].box);
+  // Master 3 px right of the third box (image 112..116 x 80..84): kept within
+  // a radius of 3, dropped with 2.
+  patch.master_position = {119, 82};
+  kept = boxes;
+  KeepBoxNearestMaster(patch, 3.0, &kept);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].box, boxes[2].box);
+  kept = boxes;
+  KeepBoxNearestMaster(patch, 2.0, &kept);
+  EXPECT_TRUE(kept.empty());
+  // No master position (a ROI patch): every box stays.
+  patch.master_position = {NAN, NAN};
+  kept = boxes;
+  KeepBoxNearestMaster(patch, 3.0, &kept);
+  EXPECT_EQ(kept.size(), boxes.size());
+}
+
 }  // namespace
 }  // namespace aerostack

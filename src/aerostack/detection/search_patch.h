@@ -3,6 +3,7 @@
 // image, which is upright by construction) and its map back to the image.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,9 @@ struct SearchPatch {
   Affine2 image_from_patch = Affine2(1, 0, 0, 0, 1, 0);
   std::string source = "roi";  // "roi" or "stack"
   int stack_id = -1;        // master vector id when source == "stack"
+  // Image position of that master vector (source == "stack"), NaN otherwise.
+  cv::Point2d master_position{std::numeric_limits<double>::quiet_NaN(),
+                              std::numeric_limits<double>::quiet_NaN()};
   int cluster = -1;         // motion cluster the patch serves
 };
 
@@ -29,5 +33,11 @@ struct ScoredBox {
 
 // Axis-aligned hull in image coordinates of a patch-coordinate box.
 Box MapToImage(const SearchPatch& patch, const Box& patch_box);
+
+// Keeps only the box whose image hull is nearest patch.master_position (0
+// when the point is inside it), if at most radius_px away, else none. A patch
+// without a master position keeps all boxes.
+void KeepBoxNearestMaster(const SearchPatch& patch, double radius_px,
+                          std::vector<ScoredBox>* boxes);
 
 }  // namespace aerostack

@@ -58,6 +58,10 @@ void PipelineOptions::DescribeFields(OptionSet* set) {
                {StackSearch::kRoi, StackSearch::kStack});
   set->Add("roi_fallback", &roi_fallback,
            "search a motion ROI in the frame when its suitable stacks yield no detection");
+  set->Add("stack_master_radius_m", &stack_master_radius_m,
+           "a stacked patch keeps only the detection nearest its master, if within this "
+           "distance, m (0 = keep all)",
+           Range{0.0, 1000.0});
   set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance of the input (m/px)",
            Range{0.01, 10.0});
   set->Add("fps", &fps, "frame rate of the input (Hz)", Range{1.0, 1000.0});
@@ -161,7 +165,9 @@ void Pipeline::DetectInPatches(const std::vector<const SearchPatch*>& patches,
       detector_->Detect(*patches[i], &boxes_[i]);
     }
   });
+  const double radius_px = config_.pipeline.stack_master_radius_m / config_.pipeline.gsd_m_per_px;
   for (size_t i = 0; i < patches.size(); ++i) {
+    if (radius_px > 0 && patches[i]->source == "stack") KeepBoxNearestMaster(*patches[i], radius_px, &boxes_[i]);
     ToImageDetections(*patches[i], boxes_[i], detector_->method_name(), out);
   }
 }

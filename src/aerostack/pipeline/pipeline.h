@@ -66,6 +66,14 @@ struct PipelineOptions {
   // 0.797 -> 0.893 and 0.782 -> 0.812; segmentation 0.867 -> 0.867 and
   // 0.729 -> 0.731 [MEASURED].
   bool roi_fallback = true;
+  // A stack is sharp for one object, its master's: with a radius > 0,
+  // detection in a stacked patch keeps only the box nearest the master
+  // (within stack_master_radius_m). 0 keeps every box (the paper does not
+  // say). It matters with stack_search = stack, where the whole stack area
+  // holds smeared neighbours: segmentation f on simulated overtake / urban
+  // (seed 1, median) 0.559 -> 0.693 and 0.608 -> 0.758; with the default roi
+  // search it changes f by <= 0.005 [MEASURED, README].
+  double stack_master_radius_m = 0.0;
   // Ground sampling distance and frame rate of the input; every option given
   // in metres or km/h is converted with these.
   double gsd_m_per_px = 0.3;

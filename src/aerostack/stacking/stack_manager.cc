@@ -606,6 +606,7 @@ void StackManager::SuitablePatches(const MotionFrame& motion, int c,
     patch.image_from_patch = info.image_from_stack;
     patch.source = "stack";
     patch.stack_id = info.id;
+    patch.master_position = info.position;
     patch.cluster = c;
     patches->push_back(std::move(patch));
   }
