@@ -30,9 +30,13 @@ struct PostprocessOptions {
   // that exceed a certain IoU threshold"; 0.5 merges the same blob seen from
   // two ROIs but keeps neighbouring vehicles apart].
   double fuse_iou = 0.5;
-  // Detector non-maximum suppression IoU [GUESS, METHOD.md item 5: 0.3;
-  // the sliding window stride makes neighbouring windows overlap by more].
-  double nms_iou = 0.3;
+  // Detector non-maximum suppression IoU (METHOD.md item 5: 0.3 [GUESS]).
+  // Detections come from overlapping ROIs and stacks, and a bus or a van
+  // gave two car-sized boxes with IoU 0.15-0.3, one of them a false alarm.
+  // 0.15 [MEASURED]: simulated calm / urban / overtake-1 (1280x720, 400
+  // frames, stacking off) detector f 0.877 -> 0.896, 0.795 -> 0.805,
+  // 0.761 -> 0.768; 0.1 and 0.05 change it by <= 0.001.
+  double nms_iou = 0.15;
   // Detections holding fewer motion vector positions than this are
   // stationary and dropped [PAPER: < 4 motion vectors]. 0 disables.
   int min_motion_vectors = 4;
