@@ -49,8 +49,8 @@ EvaluationResult Score(const Clip& clip, const std::vector<FrameDetections>& det
   return EvaluateSequence(EvaluationOptions{}, clip.gt, dets).result;
 }
 
-// On `calm`, the example floor (f >= 0.85); measured P 1.000 R 0.827
-// f 0.906 on this clip.
+// On `calm`, the segmentation target (f >= 0.90); measured P 1.000
+// R 0.863 f 0.927 on this clip.
 TEST(Pipeline, SegmentationOnCalmClipIsAccurateAndThreadIndependent) {
   const Clip clip = Simulate("calm", 120, 5);
   PipelineConfig config;
@@ -69,7 +69,7 @@ TEST(Pipeline, SegmentationOnCalmClipIsAccurateAndThreadIndependent) {
   const EvaluationResult r = Score(clip, one);
   std::printf("calm segmentation median stacking: P %.3f R %.3f f %.3f\n", r.precision, r.recall,
               r.f_score);
-  EXPECT_GE(r.f_score, 0.85) << "tp " << r.tp << " fp " << r.fp << " fn " << r.fn;
+  EXPECT_GE(r.f_score, 0.90) << "tp " << r.tp << " fp " << r.fp << " fn " << r.fn;
 }
 
 TEST(Pipeline, EveryMethodRunsOnUrban) {
