@@ -52,21 +52,8 @@ struct Row {
 // Option assignments from --set, applied to every configuration.
 std::vector<std::string> g_assignments;
 
-template <typename O>
-void Bind(O* options, std::vector<std::unique_ptr<OptionSet>>* sets) {
-  sets->push_back(std::make_unique<OptionSet>(O::kSection));
-  options->DescribeFields(sets->back().get());
-}
-
 void ApplyAssignments(PipelineConfig* config) {
-  std::vector<std::unique_ptr<OptionSet>> owned;
-  Bind(&config->pipeline, &owned);
-  Bind(&config->registration, &owned);
-  Bind(&config->motion, &owned);
-  Bind(&config->segmentation, &owned);
-  Bind(&config->detector, &owned);
-  Bind(&config->postprocess, &owned);
-  Bind(&config->stacking, &owned);
+  const std::vector<std::unique_ptr<OptionSet>> owned = BindOptionSets(config);
   std::vector<OptionSet*> sets;
   for (auto& s : owned) sets.push_back(s.get());
   for (const auto& a : g_assignments) ApplyAssignment(a, sets);

@@ -13,14 +13,7 @@ std::unique_ptr<OptionSet> Bind(O* options) {
 
 AllOptions::AllOptions() {
   sets_.push_back(Bind(&input));
-  sets_.push_back(Bind(&pipeline.pipeline));
-  sets_.push_back(Bind(&pipeline.registration));
-  sets_.push_back(Bind(&pipeline.motion));
-  sets_.push_back(Bind(&pipeline.segmentation));
-  sets_.push_back(Bind(&pipeline.detector));
-  sets_.push_back(Bind(&pipeline.postprocess));
-  sets_.push_back(Bind(&pipeline.stacking));
-  sets_.push_back(Bind(&pipeline.baseline_diff));
+  for (auto& set : BindOptionSets(&pipeline)) sets_.push_back(std::move(set));
   sets_.push_back(Bind(&evaluation));
 }
 

@@ -214,6 +214,17 @@ EvaluationResult FakeResult(const Cell& cell) {
   return r;
 }
 
+// Runs the cells on one thread with fake results, counting the calls.
+RunSummary RunCounting(const std::vector<Cell>& cells, ResultsStore* store, int* calls) {
+  return RunCells(
+      {.threads = 1, .progress = false}, cells,
+      [calls](const Cell& c) {
+        ++*calls;
+        return FakeResult(c);
+      },
+      store);
+}
+
 TEST(ExperimentRunnerTest, RunsAllCellsInParallelAndStoresOneRowEach) {
   const Experiment e = ParseExperiment(kFig11b, "fig11b.toml");
   const std::vector<Cell> cells = e.Cells();
@@ -304,13 +315,7 @@ TEST(ExperimentRunnerTest, ResumeSkipsFinishedCellsAndRetriesFailures) {
   EXPECT_EQ(store.Rows().size(), 30u);
   // A third run has nothing to do.
   int calls = 0;
-  const RunSummary again = RunCells(
-      {.threads = 1, .progress = false}, cells,
-      [&](const Cell& c) {
-        ++calls;
-        return FakeResult(c);
-      },
-      &store);
+  const RunSummary again = RunCounting(cells, &store, &calls);
   EXPECT_EQ(again.skipped, 30);
   EXPECT_EQ(calls, 0);
 }
@@ -336,13 +341,7 @@ TEST(ExperimentRunnerTest, StopRequestStartsNoNewCell) {
   EXPECT_EQ(s.not_started, 26);
   EXPECT_EQ(ResultsStore(path, e.AxisNames()).Rows().size(), 4u);
   ResultsStore resumed(path, e.AxisNames());
-  const RunSummary rest = RunCells(
-      {.threads = 1, .progress = false}, cells,
-      [&](const Cell& c) {
-        ++calls;
-        return FakeResult(c);
-      },
-      &resumed);
+  const RunSummary rest = RunCounting(cells, &resumed, &calls);
   EXPECT_EQ(rest.skipped, 4);
   EXPECT_EQ(rest.finished, 26);
   EXPECT_EQ(calls, 5 + 26);

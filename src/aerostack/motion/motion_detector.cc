@@ -56,7 +56,7 @@ MotionDetector::MotionDetector(const RegistrationOptions& registration, const Mo
   min_speed_px_ = motion.min_speed_kmh * kmh_to_px;
   max_speed_px_ = motion.max_speed_kmh * kmh_to_px;
   cluster_distance_px_ = motion.cluster_distance_m / gsd_m_per_px;
-  cluster_length_px_ = std::max(motion.cluster_length_m, motion.cluster_distance_m) / gsd_m_per_px;
+  cluster_length_px_ = motion.cluster_length_m / gsd_m_per_px;  // >= distance (Check)
   cluster_velocity_px_ = motion.cluster_speed_kmh * kmh_to_px;
   roi_extend_length_px_ = motion.roi_extend_length_m / gsd_m_per_px;
   roi_extend_width_px_ = motion.roi_extend_width_m / gsd_m_per_px;

@@ -113,6 +113,27 @@ void CropStackToRoi(const OrientedBox& roi, SearchPatch* patch) {
 
 }  // namespace
 
+namespace {
+template <typename O>
+void Bind(O* options, std::vector<std::unique_ptr<OptionSet>>* sets) {
+  sets->push_back(std::make_unique<OptionSet>(O::kSection));
+  options->DescribeFields(sets->back().get());
+}
+}  // namespace
+
+std::vector<std::unique_ptr<OptionSet>> BindOptionSets(PipelineConfig* config) {
+  std::vector<std::unique_ptr<OptionSet>> sets;
+  Bind(&config->pipeline, &sets);
+  Bind(&config->registration, &sets);
+  Bind(&config->motion, &sets);
+  Bind(&config->segmentation, &sets);
+  Bind(&config->detector, &sets);
+  Bind(&config->postprocess, &sets);
+  Bind(&config->stacking, &sets);
+  Bind(&config->baseline_diff, &sets);
+  return sets;
+}
+
 void PipelineConfig::Check() const {
   const PipelineConfig c = Resolve(*this);
   c.registration.Check();
@@ -167,7 +188,7 @@ void Pipeline::DetectInPatches(const std::vector<const SearchPatch*>& patches,
   });
   const double radius_px = config_.pipeline.stack_master_radius_m / config_.pipeline.gsd_m_per_px;
   for (size_t i = 0; i < patches.size(); ++i) {
-    if (radius_px > 0 && patches[i]->source == "stack") KeepBoxNearestMaster(*patches[i], radius_px, &boxes_[i]);
+    if (radius_px > 0) KeepBoxNearestMaster(*patches[i], radius_px, &boxes_[i]);
     ToImageDetections(*patches[i], boxes_[i], detector_->method_name(), out);
   }
 }

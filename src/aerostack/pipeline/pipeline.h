@@ -97,6 +97,10 @@ struct PipelineConfig {
   void Check() const;
 };
 
+// Option sets bound to every stage's options of *config, in config-file
+// order (valid while *config lives): for config files and --set.
+std::vector<std::unique_ptr<OptionSet>> BindOptionSets(PipelineConfig* config);
+
 // Where detection ran in a frame (for drawing and statistics).
 struct PatchInfo {
   Affine2 image_from_patch;

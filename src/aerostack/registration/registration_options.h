@@ -46,7 +46,7 @@ struct RegistrationOptions {
   // [GUESS, measured]: on simulated urban / parked (400 frames) motion
   // cluster recall 0.932 -> 0.960 / 0.791 -> 0.869 and corner error median
   // 0.052 -> 0.040 / 0.035 -> 0.032 px; 0.0001 gives 0.965 / 0.906 but
-  // twice the tracks (KLT time) at 1280x720.
+  // 1.6 times the tracks (KLT time) on urban.
   double quality_level = 0.0003;
   // Förstner roundness q = 4 det M / (tr M)^2 in [0, 1]; corners with a
   // smaller q are dropped (ip_fop default 0.3; 0 disables the filter).

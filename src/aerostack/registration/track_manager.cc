@@ -72,16 +72,18 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     prev_pts_ = curr_;
     fwd_pts_.resize(n);
     const bool predict = options_.predict_motion && last_registered_;
-    for (int i = 0; i < n; ++i) {
-      if (predict) {
-        const cv::Point2d q = Apply(last_H_, cv::Point2d(prev_pts_[i]));
+    // KLT's start: the position the previous homography predicts, or the
+    // previous position.
+    auto start_positions = [&] {
+      for (int i = 0; i < n; ++i) {
+        const cv::Point2d q = predict ? Apply(last_H_, cv::Point2d(prev_pts_[i]))
+                                      : cv::Point2d(prev_pts_[i]);
         fwd_pts_[i] = std::isfinite(q.x) && std::isfinite(q.y)
                           ? cv::Point2f(static_cast<float>(q.x), static_cast<float>(q.y))
                           : prev_pts_[i];
-      } else {
-        fwd_pts_[i] = prev_pts_[i];
       }
-    }
+    };
+    start_positions();
     // With a prediction, KLT first searches only the top lk_levels_predicted
     // levels' worth of displacement; a frame that does not register that way
     // is tracked again from the prediction with all lk_levels.
@@ -117,12 +119,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       if (est.success || levels >= options_.lk_levels) break;
       levels = options_.lk_levels;
       ++timings_.full_pyramid_retries;
-      for (int i = 0; i < n; ++i) {
-        const cv::Point2d q = Apply(last_H_, cv::Point2d(prev_pts_[i]));
-        fwd_pts_[i] = std::isfinite(q.x) && std::isfinite(q.y)
-                          ? cv::Point2f(static_cast<float>(q.x), static_cast<float>(q.y))
-                          : prev_pts_[i];
-      }
+      start_positions();
     }
 
     // Backward check (t -> t-1) on every track, or with

@@ -340,12 +340,14 @@ void Simulator::Impl::Render(const cv::Matx33d& G, int frame_index,
     out->resize(in.size());
     for (size_t i = 0; i < in.size(); ++i) (*out)[i] = Apply(G, in[i]);
   };
-  // Draws a polygon into the image: hard edges, or blended by pixel coverage.
+  // Draws a polygon into the image, turning each pixel value v into to(v):
+  // with hard edges, or blended by the pixel's coverage.
   const int subrows = o.antialias_subrows;
-  auto fill = [&](const std::vector<cv::Point2d>& poly, uint8_t grey) {
+  auto paint = [&](const std::vector<cv::Point2d>& poly, auto to) {
     if (subrows == 0) {
       simulation::RasterizeConvex(poly, W, H, [&](int r, int c0, int c1) {
-        std::fill(image.ptr<uint8_t>(r) + c0, image.ptr<uint8_t>(r) + c1, grey);
+        uint8_t* row = image.ptr<uint8_t>(r);
+        for (int c = c0; c < c1; ++c) row[c] = to(row[c]);
       });
       return;
     }
@@ -353,27 +355,16 @@ void Simulator::Impl::Render(const cv::Matx33d& G, int frame_index,
         poly, W, H, subrows, &coverage, [&](int r, int c0, int c1, const float* a) {
           uint8_t* row = image.ptr<uint8_t>(r);
           for (int c = c0; c < c1; ++c) {
-            const float v = row[c] + a[c - c0] * (static_cast<float>(grey) - row[c]);
+            const float v = row[c] + a[c - c0] * (static_cast<float>(to(row[c])) - row[c]);
             row[c] = static_cast<uint8_t>(v + 0.5f);
           }
         });
   };
+  auto fill = [&](const std::vector<cv::Point2d>& poly, uint8_t grey) {
+    paint(poly, [grey](uint8_t) { return grey; });
+  };
   auto shade = [&](const std::vector<cv::Point2d>& poly) {
-    if (subrows == 0) {
-      simulation::RasterizeConvex(poly, W, H, [&](int r, int c0, int c1) {
-        uint8_t* row = image.ptr<uint8_t>(r);
-        for (int c = c0; c < c1; ++c) row[c] = shadow_lut[row[c]];
-      });
-      return;
-    }
-    simulation::RasterizeConvexCoverage(
-        poly, W, H, subrows, &coverage, [&](int r, int c0, int c1, const float* a) {
-          uint8_t* row = image.ptr<uint8_t>(r);
-          for (int c = c0; c < c1; ++c) {
-            const float v = row[c] + a[c - c0] * (static_cast<float>(shadow_lut[row[c]]) - row[c]);
-            row[c] = static_cast<uint8_t>(v + 0.5f);
-          }
-        });
+    paint(poly, [this](uint8_t v) { return shadow_lut[v]; });
   };
   auto label = [&](const std::vector<cv::Point2d>& poly, int32_t id) {
     simulation::RasterizeConvex(poly, W, H, [&](int r, int c0, int c1) {
