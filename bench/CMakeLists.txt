@@ -6,7 +6,7 @@ target_link_libraries(detector_bench PRIVATE aerostack_detection aerostack_io CL
 add_executable(stacking_bench stacking_bench.cc)
 target_link_libraries(stacking_bench PRIVATE aerostack_stacking CLI11::CLI11)
 add_executable(motion_bench motion_bench.cc)
-target_link_libraries(motion_bench PRIVATE aerostack_motion CLI11::CLI11)
+target_link_libraries(motion_bench PRIVATE aerostack_motion aerostack_io CLI11::CLI11)
 add_executable(simulation_bench simulation_bench.cc)
 target_link_libraries(simulation_bench PRIVATE aerostack_simulation CLI11::CLI11)
 add_executable(evaluation_bench evaluation_bench.cc)

@@ -21,6 +21,7 @@
 // Usage: motion_bench [--frames 40] [--warmup 5] [--features N]
 //                     [--sizes 1280x720,1920x1080] [--window 11] [--levels 3]
 //                     [--fb-subsample 4] [--threads 1,0] [--baseline 1]
+//                     [--set registration|motion.key=value ...]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "aerostack/io/config.h"
 #include "aerostack/io/frame_source.h"
 #include "aerostack/io/text_fields.h"
 #include "aerostack/motion/motion_detector.h"
@@ -119,12 +121,12 @@ struct Means {
   }
 };
 
-void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOptions& reg, int threads,
-                 int warmup) {
+void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOptions& reg,
+                 const MotionOptions& motion, int threads, int warmup) {
   RegistrationOptions options = reg;
   options.threads = threads;
   if (threads == 0) cv::setNumThreads(-1);
-  MotionDetector detector(options, MotionOptions{}, kGsd, kFps);
+  MotionDetector detector(options, motion, kGsd, kFps);
   Means means;
   std::vector<double> errors;
   int unregistered = 0, vectors = 0, tracked = 0, checked = 0;
@@ -244,6 +246,8 @@ int main(int argc, char** argv) {
   CLI::App app{"independent motion detection benchmark"};
   int frames = 40, warmup = 5;
   RegistrationOptions reg;
+  MotionOptions motion;
+  std::vector<std::string> assignments;
   std::string sizes = "1280x720,1920x1080";
   std::string thread_list = "1,0";
   int baseline = 1;
@@ -256,13 +260,24 @@ int main(int argc, char** argv) {
   app.add_option("--threads", thread_list, "comma-separated thread counts (0 = all cores)");
   app.add_option("--baseline", baseline, "also run the plain OpenCV baseline (0/1)");
   app.add_option("--sizes", sizes, "comma-separated WxH list");
+  app.add_option("--set", assignments, "registration|motion.key=value (after the options above)");
   CLI11_PARSE(app, argc, argv);
+  OptionSet reg_set(RegistrationOptions::kSection), motion_set(MotionOptions::kSection);
+  reg.DescribeFields(&reg_set);
+  motion.DescribeFields(&motion_set);
+  try {
+    for (const std::string& a : assignments) ApplyAssignment(a, {&reg_set, &motion_set});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   std::printf(
       "motion_bench --frames %d --warmup %d --features %d --window %d --levels %d --fb-subsample "
       "%d --threads %s --baseline %d --sizes %s\n",
       frames, warmup, reg.max_features, reg.lk_window, reg.lk_levels, reg.fb_check_subsample,
       thread_list.c_str(), baseline, sizes.c_str());
+  for (const std::string& a : assignments) std::printf("  --set %s\n", a.c_str());
   std::printf("machine: %d cores (cv::getNumberOfCPUs)\n", cv::getNumberOfCPUs());
   std::stringstream list(sizes);
   std::string item;
@@ -285,7 +300,7 @@ int main(int argc, char** argv) {
     while (std::getline(threads_in, t_item, ',')) {
       const int threads = std::atoi(t_item.c_str());
       cv::setNumThreads(threads > 0 ? threads : -1);
-      RunDetector(rendered, reg, threads, warmup);
+      RunDetector(rendered, reg, motion, threads, warmup);
       if (baseline) RunBaseline(rendered, reg.max_features, warmup);
     }
   }
