@@ -9,10 +9,10 @@
 // issue's registration and spurious-cluster targets (corner error median
 // < 0.05 px, p99 < 0.3 px, < 0.2 spurious clusters per frame), which the
 // defaults meet on both presets (measured on these 150 frames: urban 0.041 /
-// 0.24 px, 0.04 per frame; parked 0.032 / 0.10 px, 0.09 per frame), and a
-// regression bound on recall a margin below the measured urban 0.978 /
-// parked 0.946. The recall target (>= 0.97) is printed as "met" / "NOT met";
-// parked does not reach it, so it is not asserted.
+// 0.24 px, 0.06 per frame; parked 0.032 / 0.10 px, 0.09 per frame), the
+// recall target (>= 0.97) on urban (measured 0.991), and on parked, which
+// misses it at 400 frames (0.940), a regression bound a margin below the
+// measured 0.964. Each target is printed as "met" / "NOT met".
 #include "aerostack/motion/motion_acceptance.h"
 
 #include <gtest/gtest.h>
@@ -27,8 +27,8 @@ using testing::ScoreSimulation;
 
 constexpr int kFrames = 150;
 
-// The targets for registration and spurious clusters; a regression
-// bound for recall (see the header comment).
+// The targets (recall only on urban; a regression bound on parked,
+// see the header comment).
 struct Bounds {
   double min_recall10;
   double max_spurious_per_frame;
@@ -65,13 +65,13 @@ void Check(const MotionScore& s, const Bounds& b) {
 TEST(MotionAcceptanceTest, Urban) {
   const MotionScore s = ScoreSimulation(Preset("urban"), RegistrationOptions{}, MotionOptions{});
   s.Print("urban 1280x720");
-  Check(s, {0.96, 0.2, 0.05, 0.3});
+  Check(s, {0.97, 0.2, 0.05, 0.3});
 }
 
 TEST(MotionAcceptanceTest, Parked) {
   const MotionScore s = ScoreSimulation(Preset("parked"), RegistrationOptions{}, MotionOptions{});
   s.Print("parked 1280x720");
-  Check(s, {0.92, 0.2, 0.05, 0.3});
+  Check(s, {0.94, 0.2, 0.05, 0.3});
 }
 
 }  // namespace

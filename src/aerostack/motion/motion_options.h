@@ -23,8 +23,20 @@ struct MotionOptions {
   // ...and at most this; faster residuals are tracking errors [GUESS].
   double max_speed_kmh = 250.0;
   // ...and it has been tracked for at least this many frames (METHOD.md 2.3:
-  // n_min = 5) [GUESS].
-  int min_track_frames = 5;
+  // n_min = 5) [GUESS, measured]. A short minimum gives a vehicle vectors soon
+  // after its corners are found, which matters for vehicles entering the view
+  // and for small cars whose few corners are often lost and found again. The
+  // residual is still taken over up to residual_frames frames once the track
+  // is that long. Simulated 1280x720, 400 frames (bench/motion_accuracy_bench),
+  // motion recall urban / parked / calm and spurious clusters per frame:
+  //   5: 0.972 / 0.918 / 0.947, spurious 0.08 / 0.08 / 0.03
+  //   3: 0.980 / 0.933 / 0.964, spurious 0.08 / 0.07 / 0.03
+  //   2: 0.984 / 0.940 / 0.969, spurious 0.08 / 0.08 / 0.03
+  //   1: 0.988 / 0.946 / 0.976, spurious 0.08 / 0.08 / 0.04
+  // End to end (pipeline_bench, 100 frames, both cores, stacking off), 5 -> 2:
+  // urban segmentation f 0.779 -> 0.795, detector 0.773 -> 0.786. EgTest01
+  // segmentation: 5.78 -> 6.01 detections per frame, recall 0.937 -> 0.939.
+  int min_track_frames = 2;
   // The residual velocity is measured over the last min(track length, this)
   // frames through chained homographies; a longer baseline divides the
   // tracking noise so that 0.2 px/frame stays well above it [GUESS]. Must be

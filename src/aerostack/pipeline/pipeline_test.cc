@@ -50,7 +50,7 @@ EvaluationResult Score(const Clip& clip, const std::vector<FrameDetections>& det
 }
 
 // On `calm`, the segmentation target (f >= 0.90); measured P 1.000
-// R 0.863 f 0.927 on this clip.
+// R 0.906 f 0.951 on this clip.
 TEST(Pipeline, SegmentationOnCalmClipIsAccurateAndThreadIndependent) {
   const Clip clip = Simulate("calm", 120, 5);
   PipelineConfig config;
@@ -78,7 +78,7 @@ TEST(Pipeline, EveryMethodRunsOnUrban) {
     DetectionMethod method;
     double recall, precision;  // measured on this clip: see the comments
   };
-  // segmentation R 0.73 P 0.72; detector R 0.70 P 0.90; baseline R 0.22 P 0.08.
+  // segmentation R 0.76 P 0.90; detector R 0.74 P 0.95; baseline R 0.22 P 0.08.
   for (const Floor& f : {Floor{DetectionMethod::kSegmentation, 0.6, 0.6},
                          Floor{DetectionMethod::kDetector, 0.6, 0.8},
                          Floor{DetectionMethod::kBaselineDiff, 0.15, 0.04}}) {
