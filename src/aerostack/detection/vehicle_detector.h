@@ -42,10 +42,16 @@ struct DetectorOptions {
   // Window step in cells of the aggregated channels (1 cell = shrink px at
   // the model GSD; the ACF toolbox uses 1 cell = 4 px).
   int stride_cells = 1;
-  // Image rescale factors after GSD normalisation, comma-separated; {1, 1/1.25,
-  // 1/1.5} covers windows of 16x32, 20x40 and 24x48 px at the model GSD
-  // [GUESS, METHOD.md item 5; the paper says only "3 image scales"].
-  std::string scales = "1,0.8,0.666667";
+  // Image rescale factors after GSD normalisation, comma-separated; {1, 0.7,
+  // 0.5} covers windows of 16x32, 23x46 and 32x64 px at the model GSD
+  // [GUESS, METHOD.md item 5; the paper says only "3 image scales"; measured]:
+  // vans, trucks and buses need the coarse scale. Detector f-score, simulated
+  // 1280x720, 400 frames, stacking off, {1, 0.8, 0.667} -> {1, 0.7, 0.5}:
+  // calm-1 0.909 -> 0.922, calm-2 0.966 -> 0.952, urban-1 0.817 -> 0.852,
+  // urban-2 0.860 -> 0.888, parked-1 0.747 -> 0.790, overtake-1 0.788 ->
+  // 0.852; {1, 0.75, 0.5} and {1, 0.65, 0.45} are within 0.02 of it, and
+  // {1, 0.8, 0.6} was worse (calm-1 0.855).
+  std::string scales = "1,0.7,0.5";
   // Greedy NMS: a box is suppressed if its IoU with a higher-scoring kept box
   // exceeds this (METHOD.md item 5 project default [GUESS]).
   double nms_iou = 0.3;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -171,6 +172,22 @@ TEST(VehicleDetectorTest, MultiScaleFindsLargerVehicles) {
   std::vector<ScoredBox> boxes;
   detector.Detect(patch, &boxes);
   EXPECT_EQ(Matched(boxes, big, 1.0), 2);
+}
+
+TEST(VehicleDetectorTest, DefaultScalesFitTwiceTheTrainingSize) {
+  // A van- or bus-sized body, 2x the training size at the model GSD: only
+  // the default's coarsest scale (0.5) gives a box that fits it (IoU > 0.8;
+  // the 0.7 scale's box has IoU 0.51), and that box scores best.
+  const cv::Rect body{30, 20, 12, 28};
+  const VehicleDetector detector(DetectorOptions{}, Model());
+  SearchPatch patch;
+  patch.image = Scene({body});
+  std::vector<ScoredBox> boxes;
+  detector.Detect(patch, &boxes);
+  ASSERT_FALSE(boxes.empty());
+  const auto best = std::max_element(boxes.begin(), boxes.end(),
+                                     [](const ScoredBox& a, const ScoredBox& b) { return a.score < b.score; });
+  EXPECT_GT(IoU(best->box, Box{30, 20, 12, 28}), 0.8);
 }
 
 TEST(VehicleDetectorTest, TightPatchSmallerThanTheWindowIsPadded) {
