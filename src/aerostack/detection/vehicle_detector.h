@@ -52,9 +52,17 @@ struct DetectorOptions {
   // 0.852; {1, 0.75, 0.5} and {1, 0.65, 0.45} are within 0.02 of it, and
   // {1, 0.8, 0.6} was worse (calm-1 0.855).
   std::string scales = "1,0.7,0.5";
-  // Greedy NMS: a box is suppressed if its IoU with a higher-scoring kept box
-  // exceeds this (METHOD.md item 5 project default [GUESS]).
-  double nms_iou = 0.3;
+  // Greedy NMS within one upright patch: a box is suppressed if its IoU with a
+  // higher-scoring kept box exceeds this (METHOD.md item 5 project default
+  // 0.3 [GUESS, measured]). The patch is upright along the motion, so two
+  // vehicles of one lane do not overlap there, while the front and rear half
+  // of a bus or truck each give a car-sized box overlapping by ~0.1.
+  // Detector f-score, simulated 1280x720, 400 frames, stacking off, 0.3 ->
+  // 0.05: calm-3 0.807 -> 0.870 (false alarms 352 -> 16; a diagonal bus),
+  // calm-1 0.922 -> 0.926, urban-1 0.852 -> 0.855, parked-1 0.790 -> 0.792,
+  // overtake-1 0.852 -> 0.854; 0.15 changed them by <= 0.003, 0.01 and 0 as
+  // 0.05 within 0.002.
+  double nms_iou = 0.05;
   // GSD the model was trained at and GSD of the input, m/px (paper: ~0.3).
   double model_gsd_m_per_px = 0.3;
   double gsd_m_per_px = 0.3;
