@@ -39,12 +39,11 @@ int Main(int argc, char** argv) {
   SimulationOptions sim;
   sim.frames = frames;
   sim.seed = seed;
-  OptionSet reg_set(RegistrationOptions::kSection), motion_set(MotionOptions::kSection),
-      sim_set(SimulationOptions::kSection);
-  reg.DescribeFields(&reg_set);
-  motion.DescribeFields(&motion_set);
-  sim.DescribeFields(&sim_set);
-  for (const std::string& a : assignments) ApplyAssignment(a, {&reg_set, &motion_set, &sim_set});
+  const auto reg_set = BindOptions(&reg), motion_set = BindOptions(&motion),
+             sim_set = BindOptions(&sim);
+  for (const std::string& a : assignments) {
+    ApplyAssignment(a, {reg_set.get(), motion_set.get(), sim_set.get()});
+  }
   int width = 0, height = 0;
   if (!ParseFrameSize(size, &width, &height)) {
     throw Error("--size expects WIDTHxHEIGHT, got '" + size + "'");

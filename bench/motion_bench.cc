@@ -262,11 +262,9 @@ int main(int argc, char** argv) {
   app.add_option("--sizes", sizes, "comma-separated WxH list");
   app.add_option("--set", assignments, "registration|motion.key=value (after the options above)");
   CLI11_PARSE(app, argc, argv);
-  OptionSet reg_set(RegistrationOptions::kSection), motion_set(MotionOptions::kSection);
-  reg.DescribeFields(&reg_set);
-  motion.DescribeFields(&motion_set);
+  const auto reg_set = BindOptions(&reg), motion_set = BindOptions(&motion);
   try {
-    for (const std::string& a : assignments) ApplyAssignment(a, {&reg_set, &motion_set});
+    for (const std::string& a : assignments) ApplyAssignment(a, {reg_set.get(), motion_set.get()});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

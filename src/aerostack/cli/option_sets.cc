@@ -2,19 +2,10 @@
 
 namespace aerostack::cli {
 
-namespace {
-template <typename O>
-std::unique_ptr<OptionSet> Bind(O* options) {
-  auto set = std::make_unique<OptionSet>(O::kSection);
-  options->DescribeFields(set.get());
-  return set;
-}
-}  // namespace
-
 AllOptions::AllOptions() {
-  sets_.push_back(Bind(&input));
+  sets_.push_back(BindOptions(&input));
   for (auto& set : BindOptionSets(&pipeline)) sets_.push_back(std::move(set));
-  sets_.push_back(Bind(&evaluation));
+  sets_.push_back(BindOptions(&evaluation));
 }
 
 std::vector<OptionSet*> AllOptions::Sets() {

@@ -28,11 +28,6 @@ class SingleLinkage {
  public:
   // Fills labels[i] for every vector and returns the number of clusters.
   int Cluster(const std::vector<cv::Point2d>& positions, const std::vector<cv::Point2d>& velocities,
-              double max_distance, double max_velocity_difference, std::vector<int>* labels) {
-    return Cluster(positions, velocities, max_distance, max_distance, max_velocity_difference,
-                   labels);
-  }
-  int Cluster(const std::vector<cv::Point2d>& positions, const std::vector<cv::Point2d>& velocities,
               double max_distance, double max_along, double max_velocity_difference,
               std::vector<int>* labels);
 

@@ -69,7 +69,7 @@ TEST(SingleLinkageTest, EqualsBruteForceOnRandomData) {
     const double d = lattice ? 2.0 : rng.uniform(1.0, 20.0);
     const double dv = lattice ? 0.5 : rng.uniform(0.1, 2.0);
     std::vector<int> labels;
-    const int count = linkage.Cluster(p, v, d, dv, &labels);
+    const int count = linkage.Cluster(p, v, d, d, dv, &labels);
     const std::vector<int> expected = BruteForce(p, v, d, dv);
     EXPECT_EQ(labels, expected) << "seed " << seed;
     EXPECT_EQ(count, *std::max_element(expected.begin(), expected.end()) + 1) << "seed " << seed;
@@ -124,15 +124,16 @@ TEST(SingleLinkageTest, ChainsLinkAndVelocityCuts) {
   }
   SingleLinkage linkage;
   std::vector<int> labels;
-  EXPECT_EQ(linkage.Cluster(p, v, 1.0, 1.5, &labels), 1);
-  EXPECT_EQ(linkage.Cluster(p, v, 1.0, 0.5, &labels), 2);
+  EXPECT_EQ(linkage.Cluster(p, v, 1.0, 1.0, 1.5, &labels), 1);
+  EXPECT_EQ(linkage.Cluster(p, v, 1.0, 1.0, 0.5, &labels), 2);
   EXPECT_EQ(labels, (std::vector<int>{0, 0, 0, 0, 0, 1, 1, 1, 1, 1}));
-  EXPECT_EQ(linkage.Cluster(p, v, 0.5, 1.5, &labels), 10);
-  EXPECT_EQ(linkage.Cluster({}, {}, 1.0, 1.0, &labels), 0);
+  EXPECT_EQ(linkage.Cluster(p, v, 0.5, 0.5, 1.5, &labels), 10);
+  EXPECT_EQ(linkage.Cluster({}, {}, 1.0, 1.0, 1.0, &labels), 0);
   EXPECT_TRUE(labels.empty());
   // Zero thresholds: only identical vectors link.
-  EXPECT_EQ(linkage.Cluster({{1, 1}, {1, 1}, {1, 2}}, {{0, 0}, {0, 0}, {0, 0}}, 0.0, 0.0, &labels),
-            2);
+  EXPECT_EQ(
+      linkage.Cluster({{1, 1}, {1, 1}, {1, 2}}, {{0, 0}, {0, 0}, {0, 0}}, 0.0, 0.0, 0.0, &labels),
+      2);
 }
 
 }  // namespace

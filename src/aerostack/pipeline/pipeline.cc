@@ -113,24 +113,16 @@ void CropStackToRoi(const OrientedBox& roi, SearchPatch* patch) {
 
 }  // namespace
 
-namespace {
-template <typename O>
-void Bind(O* options, std::vector<std::unique_ptr<OptionSet>>* sets) {
-  sets->push_back(std::make_unique<OptionSet>(O::kSection));
-  options->DescribeFields(sets->back().get());
-}
-}  // namespace
-
 std::vector<std::unique_ptr<OptionSet>> BindOptionSets(PipelineConfig* config) {
   std::vector<std::unique_ptr<OptionSet>> sets;
-  Bind(&config->pipeline, &sets);
-  Bind(&config->registration, &sets);
-  Bind(&config->motion, &sets);
-  Bind(&config->segmentation, &sets);
-  Bind(&config->detector, &sets);
-  Bind(&config->postprocess, &sets);
-  Bind(&config->stacking, &sets);
-  Bind(&config->baseline_diff, &sets);
+  sets.push_back(BindOptions(&config->pipeline));
+  sets.push_back(BindOptions(&config->registration));
+  sets.push_back(BindOptions(&config->motion));
+  sets.push_back(BindOptions(&config->segmentation));
+  sets.push_back(BindOptions(&config->detector));
+  sets.push_back(BindOptions(&config->postprocess));
+  sets.push_back(BindOptions(&config->stacking));
+  sets.push_back(BindOptions(&config->baseline_diff));
   return sets;
 }
 

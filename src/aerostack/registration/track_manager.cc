@@ -91,6 +91,8 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     if (predict && options_.lk_levels_predicted >= 0) {
       levels = std::min(levels, options_.lk_levels_predicted);
     }
+    const float max_x = static_cast<float>(size_.width - 1);
+    const float max_y = static_cast<float>(size_.height - 1);
     HomographyEstimate est;
     for (;;) {
       watch.Restart();
@@ -101,8 +103,6 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       // Forward survivors (converged, inside the image) give the homography;
       // RANSAC copes with the few bad tracks the backward check would remove.
       watch.Restart();
-      const float max_x = static_cast<float>(size_.width - 1);
-      const float max_y = static_cast<float>(size_.height - 1);
       good_index_.clear();
       good_prev_.clear();
       good_curr_.clear();

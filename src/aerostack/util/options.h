@@ -13,6 +13,7 @@
 #include <functional>
 #include <initializer_list>
 #include <limits>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -80,6 +81,15 @@ class OptionSet {
   std::string section_;
   std::vector<OptionField> fields_;
 };
+
+// An option set (section O::kSection) bound to *options, valid while *options
+// lives: for config files and --set assignments.
+template <typename O>
+std::unique_ptr<OptionSet> BindOptions(O* options) {
+  auto set = std::make_unique<OptionSet>(O::kSection);
+  options->DescribeFields(set.get());
+  return set;
+}
 
 // Validates the ranges declared in O::DescribeFields for a value of O.
 template <typename O>
