@@ -11,6 +11,7 @@
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/cli/pipeline_flags.h"
 #include "aerostack/cli/run_report.h"
+#include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/util/logging.h"
 #include "aerostack/util/stop_signal.h"
@@ -26,6 +27,8 @@ struct DetectFlags {
   std::vector<int> dump_frames;
   bool one_based = false, gt_one_based = false, no_progress = false;
   std::optional<int> first_frame, max_frames;
+  std::optional<double> gt_moving_kmh;
+  int gt_moving_window = MovingFilterOptions{}.window_frames;
   PipelineFlags pipeline;
 };
 
@@ -33,7 +36,8 @@ CommandRun SetUp(CLI::App* sub) {
   auto f = std::make_shared<DetectFlags>();
   sub->add_option("input", f->input, "video file, image folder, or pattern like frames/%05d.png")
       ->required();
-  sub->add_option("--out", f->out, "detections as MOTChallenge CSV (frame,id,x,y,w,h,conf,-1,-1,-1)");
+  sub->add_option("--out", f->out,
+                  "detections as MOTChallenge CSV (frame,id,x,y,w,h,conf,-1,-1,-1)");
   sub->add_option("--json", f->json, "detections as JSON Lines, one object per frame");
   sub->add_option("--video", f->video, "annotated video (.mp4 or .avi)");
   sub->add_option("--gt", f->gt,
@@ -41,6 +45,13 @@ CommandRun SetUp(CLI::App* sub) {
                   "beside frames written by `aerostack simulate`");
   sub->add_flag("--one-based", f->one_based, "write 1-based frame numbers in the CSV");
   sub->add_flag("--gt-one-based", f->gt_one_based, "the ground truth uses 1-based frames");
+  sub->add_option("--gt-moving-kmh", f->gt_moving_kmh,
+                  "score only ground-truth boxes whose ground speed, through the estimated camera "
+                  "motion, is at least this; slower ones become do-not-care (for ground truth "
+                  "that also labels stopped vehicles)");
+  sub->add_option("--gt-moving-window", f->gt_moving_window,
+                  "frames over which --gt-moving-kmh measures the speed")
+      ->capture_default_str();
   sub->add_option("--first-frame", f->first_frame, "first frame to process (0-based)");
   sub->add_option("--max-frames", f->max_frames, "number of frames to process");
   sub->add_option("--write-homographies", f->write_homographies,
@@ -83,6 +94,15 @@ CommandRun SetUp(CLI::App* sub) {
       }
     }
     if (source->sidecar_dir()) ApplySimulatedScene(*source->sidecar_dir(), f->pipeline, &options);
+    std::optional<MovingFilterOptions> moving;
+    if (f->gt_moving_kmh) {
+      if (!gt) throw Error("--gt-moving-kmh needs ground truth (--gt)");
+      moving = MovingFilterOptions{.min_speed_kmh = *f->gt_moving_kmh,
+                                   .window_frames = f->gt_moving_window,
+                                   .gsd_m_per_px = options.pipeline.pipeline.gsd_m_per_px,
+                                   .fps = options.pipeline.pipeline.fps};
+      moving->Check();
+    }
 
     RunOutputs outputs;
     outputs.csv_path = f->out;
@@ -96,14 +116,22 @@ CommandRun SetUp(CLI::App* sub) {
     outputs.ground_truth = gt ? &*gt : nullptr;
     outputs.progress = !f->no_progress;
     outputs.keep_detections = gt.has_value();
+    outputs.keep_homographies = moving.has_value();
 
     InstallStopSignalHandlers();
     const PipelineRunSummary summary = RunPipeline(options.pipeline, source.get(), outputs);
     if (!summary.truncation_message.empty()) LogWarning("{}", summary.truncation_message);
-    if (summary.interrupted) LogWarning("interrupted after {} frames; outputs hold every finished frame", summary.frames);
+    if (summary.interrupted)
+      LogWarning("interrupted after {} frames; outputs hold every finished frame", summary.frames);
     std::fputs(FormatRunSummary(options.pipeline, summary).c_str(), stdout);
+    if (moving) {
+      const MovingFilterResult marked =
+          MarkStationaryDoNotCare(summary.homographies, *moving, &*gt);
+      std::printf("%s\n", FormatMovingFilterLine(*moving, marked).c_str());
+    }
     if (gt) {
-      std::fputs(FormatMetricsTable(options.evaluation, *gt, {{"aerostack", &summary}}).c_str(), stdout);
+      std::fputs(FormatMetricsTable(options.evaluation, *gt, {{"aerostack", &summary}}).c_str(),
+                 stdout);
       std::printf("ground truth: %s\n", gt_path.c_str());
     }
     for (const auto& p : {f->out, f->json, f->video, f->write_homographies}) {

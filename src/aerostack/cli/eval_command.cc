@@ -10,15 +10,18 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/evaluation/detection_files.h"
+#include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/sequence_evaluation.h"
 #include "aerostack/io/ground_truth.h"
+#include "aerostack/io/homography_io.h"
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/logging.h"
@@ -38,6 +41,10 @@ struct EvalState {
   std::string dnc_overlap = std::string(ToString(EvaluationOptions{}.dnc_overlap));
   std::string modp = std::string(ToString(EvaluationOptions{}.modp_convention));
   std::string json;
+  // Score only frames where each object moves (moving_filter.h).
+  std::optional<double> moving_kmh;
+  std::string homographies;
+  MovingFilterOptions moving;
 };
 
 std::vector<std::string> ColumnNames(const EvalState& s) {
@@ -74,8 +81,19 @@ int RunEval(const EvalState& s) {
   read.dnc_classes = ParseClassList(s.dnc_classes, "--dnc-class");
   if (!s.json.empty()) CheckWritableOutputPath(s.json);
 
-  const GroundTruth gt = ReadGroundTruth(s.gt, read);
+  if (s.moving_kmh.has_value() != !s.homographies.empty()) {
+    throw Error(
+        "--moving-kmh and --homographies go together (the camera motion gives the ground speed)");
+  }
+  GroundTruth gt = ReadGroundTruth(s.gt, read);
   if (gt.objects.empty()) LogWarning("{}: ground truth holds no boxes", s.gt);
+  if (s.moving_kmh) {
+    MovingFilterOptions moving = s.moving;
+    moving.min_speed_kmh = *s.moving_kmh;
+    const MovingFilterResult marked =
+        MarkStationaryDoNotCare(ReadHomographies(s.homographies), moving, &gt);
+    std::printf("%s\n", FormatMovingFilterLine(moving, marked).c_str());
+  }
   const std::vector<std::string> names = ColumnNames(s);
   std::vector<ResultColumn> columns;
   nlohmann::json json_columns = nlohmann::json::array();
@@ -136,6 +154,19 @@ CommandRun SetUp(CLI::App* sub) {
                   "N-MODP convention reported first: f4de (skip frames without matches) | clear")
       ->capture_default_str();
   sub->add_option("--json", s->json, "also write the results as JSON to this file");
+  sub->add_option("--moving-kmh", s->moving_kmh,
+                  "score only boxes whose ground speed is at least this (slower ones become "
+                  "do-not-care); needs --homographies");
+  sub->add_option("--homographies", s->homographies,
+                  "camera motion for --moving-kmh: 'frame h11 .. h33' per frame, as written by "
+                  "`detect --write-homographies` or `simulate`");
+  sub->add_option("--gsd", s->moving.gsd_m_per_px,
+                  "ground sampling distance for --moving-kmh, m/px")
+      ->capture_default_str();
+  sub->add_option("--fps", s->moving.fps, "frame rate for --moving-kmh")->capture_default_str();
+  sub->add_option("--moving-window", s->moving.window_frames,
+                  "frames over which --moving-kmh measures the speed")
+      ->capture_default_str();
   return [s] { return RunEval(*s); };
 }
 

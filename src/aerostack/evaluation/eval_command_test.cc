@@ -112,6 +112,52 @@ TEST(EvalCommandTest, FrameRangeAndIouFlags) {
   EXPECT_EQ(j["tp"], 4);
 }
 
+TEST(EvalCommandTest, MovingKmhScoresOnlyMovingObjects) {
+  // Ids 1 and 2 drive at 1 px/frame (27 km/h at 0.3 m/px, 25 Hz); id 4 is
+  // parked. The camera is still (identity homographies). The detections
+  // find the two driving cars only.
+  const std::string dir = testing::MakeTempDir();
+  const std::string det = WriteGroundTruth(dir);
+  const std::string gt = dir + "/gt_with_parked.txt";
+  {
+    std::ofstream out(gt);
+    out << Slurp(det);
+    for (int f = 0; f < 6; ++f) {
+      out << FormatMotGroundTruthLine({.frame = f, .id = 4, .box = {200, 200, 10, 20}});
+    }
+  }
+  const std::string H = dir + "/H.txt";
+  {
+    std::ofstream out(H);
+    for (int f = 0; f < 6; ++f) out << f << " 1 0 0 0 1 0 0 0 1\n";
+  }
+  const RunResult all =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --json " + dir + "/all.json");
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(dir + "/all.json"))["fn"], 6);
+
+  const RunResult moving =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --homographies " + H +
+                            " --moving-kmh 5 --moving-window 4 --json " + dir + "/m.json");
+  ASSERT_EQ(moving.exit_code, 0) << moving.err;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir + "/m.json"));
+  EXPECT_EQ(j["tp"], 12);
+  EXPECT_EQ(j["fn"], 0);
+  EXPECT_NE(moving.out.find("6 boxes slower than 5 km/h"), std::string::npos) << moving.out;
+
+  // Faster than both cars: every box is do-not-care.
+  const RunResult fast =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --homographies " + H +
+                            " --moving-kmh 30 --moving-window 4 --json " + dir + "/f.json");
+  ASSERT_EQ(fast.exit_code, 0) << fast.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(dir + "/f.json"))["tp"], 0);
+
+  const RunResult alone =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --moving-kmh 5");
+  EXPECT_EQ(alone.exit_code, 1);
+  EXPECT_NE(alone.err.find("--homographies"), std::string::npos) << alone.err;
+}
+
 TEST(EvalCommandTest, ErrorsAreOneLineAndNonZero) {
   const std::string dir = testing::MakeTempDir();
   const std::string gt = WriteGroundTruth(dir);

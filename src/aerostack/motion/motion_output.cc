@@ -39,10 +39,13 @@ void WriteMotionOverlay(const std::string& path, const cv::Mat& gray, const Moti
   if (!ok) throw Error(path + ": cannot write the motion overlay image");
 }
 
+Homography EstimatedHomography(const MotionFrame& motion) {
+  if (motion.registered) return motion.H_curr_from_prev;
+  return motion.frame_index == 0 ? Homography::eye() : Homography::zeros();
+}
+
 std::string FormatEstimatedHomographyLine(const MotionFrame& motion) {
-  if (motion.registered) return FormatHomographyLine(motion.frame_index, motion.H_curr_from_prev);
-  if (motion.frame_index == 0) return FormatHomographyLine(0, Homography::eye());
-  return FormatHomographyLine(motion.frame_index, Homography::zeros());
+  return FormatHomographyLine(motion.frame_index, EstimatedHomography(motion));
 }
 
 }  // namespace aerostack

@@ -20,9 +20,11 @@ void DrawMotionOverlay(const cv::Mat& gray, const MotionFrame& motion, cv::Mat* 
 // aerostack::Error naming the path if it cannot be written.
 void WriteMotionOverlay(const std::string& path, const cv::Mat& gray, const MotionFrame& motion);
 
-// One line "frame h11 .. h33" for this frame: H_curr_from_prev if
-// registered, the identity for frame 0 (no previous frame, as in the
-// simulator's files) and all zeros for any other unregistered frame.
+// This frame's H_curr_from_prev if registered, the identity for frame 0 (no
+// previous frame, as in the simulator's files) and all zeros for any other
+// unregistered frame.
+Homography EstimatedHomography(const MotionFrame& motion);
+// EstimatedHomography as one line "frame h11 .. h33".
 std::string FormatEstimatedHomographyLine(const MotionFrame& motion);
 
 }  // namespace aerostack

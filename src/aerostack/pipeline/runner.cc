@@ -234,6 +234,9 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
       summary.stacked_patches += result.stacked_patches;
       if (!result.motion.registered && result.frame > 0) ++summary.unregistered_frames;
       if (outputs.keep_detections) summary.frames_out.push_back({result.frame, result.detections});
+      if (outputs.keep_homographies) {
+        summary.homographies[result.frame] = EstimatedHomography(result.motion);
+      }
       progress.Update(summary.frames);
       if (StopRequested()) {
         summary.interrupted = true;

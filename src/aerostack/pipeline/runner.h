@@ -5,12 +5,14 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "aerostack/geometry/homography.h"
 #include "aerostack/io/detections.h"
 #include "aerostack/io/frame_source.h"
 #include "aerostack/io/ground_truth.h"
@@ -31,6 +33,7 @@ struct RunOutputs {
   const GroundTruth* ground_truth = nullptr;  // drawn into the video if set
   bool progress = true;
   bool keep_detections = true;      // fill PipelineRunSummary::frames
+  bool keep_homographies = false;   // fill PipelineRunSummary::homographies
 };
 
 struct PipelineRunSummary {
@@ -47,6 +50,9 @@ struct PipelineRunSummary {
   bool interrupted = false;
   std::string truncation_message;   // non-empty if the input ended early
   std::vector<FrameDetections> frames_out;
+  // Frame -> estimated H_curr_from_prev (zeros when unregistered), as in
+  // the --write-homographies file.
+  std::map<int, Homography> homographies;
 };
 
 // Throws aerostack::Error for unwritable outputs before processing starts.

@@ -1,0 +1,100 @@
+#include "aerostack/evaluation/moving_filter.h"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "aerostack/util/error.h"
+
+namespace aerostack {
+namespace {
+
+// Box centre of frame `from` mapped to frame `to` (> from); nullopt when a
+// homography of the chain is missing, unregistered or degenerate.
+std::optional<cv::Point2d> MapForward(const std::map<int, Homography>& H_curr_from_prev,
+                                      cv::Point2d p, int from, int to) {
+  for (int f = from + 1; f <= to; ++f) {
+    const auto it = H_curr_from_prev.find(f);
+    if (it == H_curr_from_prev.end() || !IsFinite(it->second) ||
+        it->second == Homography::zeros()) {
+      return std::nullopt;
+    }
+    p = Apply(it->second, p);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return std::nullopt;
+  }
+  return p;
+}
+
+}  // namespace
+
+void MovingFilterOptions::Check() const {
+  if (!(min_speed_kmh >= 0) || !std::isfinite(min_speed_kmh)) {
+    throw Error(fmt::format("moving filter: min speed must be >= 0 km/h, got {}", min_speed_kmh));
+  }
+  if (window_frames < 2 || window_frames > 10000) {
+    throw Error(
+        fmt::format("moving filter: window must be 2..10000 frames, got {}", window_frames));
+  }
+  if (!(gsd_m_per_px > 0) || !std::isfinite(gsd_m_per_px)) {
+    throw Error(fmt::format("moving filter: GSD must be > 0 m/px, got {}", gsd_m_per_px));
+  }
+  if (!(fps > 0) || !std::isfinite(fps)) {
+    throw Error(fmt::format("moving filter: fps must be > 0, got {}", fps));
+  }
+}
+
+MovingFilterResult MarkStationaryDoNotCare(const std::map<int, Homography>& H_curr_from_prev,
+                                           const MovingFilterOptions& options, GroundTruth* gt) {
+  options.Check();
+  // id -> frame -> indices into gt->objects (an id listed twice in one
+  // frame takes its first box as the track's position).
+  std::map<int, std::map<int, std::vector<size_t>>> tracks;
+  for (size_t i = 0; i < gt->objects.size(); ++i) {
+    tracks[gt->objects[i].id][gt->objects[i].frame].push_back(i);
+  }
+  const int half = options.window_frames / 2;
+  const double kmh_per_px_frame = options.gsd_m_per_px * options.fps * 3.6;
+  auto centre = [gt](const std::vector<size_t>& boxes) {
+    return gt->objects[boxes[0]].box.center();
+  };
+  MovingFilterResult result;
+  std::vector<size_t> slow;
+  for (const auto& [id, frames] : tracks) {
+    for (const auto& [t, boxes] : frames) {
+      const auto first = frames.lower_bound(t - half);
+      const auto last = std::prev(frames.upper_bound(t + half));
+      const int a = first->first, b = last->first;
+      std::optional<double> speed_kmh;
+      if (b - a >= half) {
+        if (auto mapped = MapForward(H_curr_from_prev, centre(first->second), a, b)) {
+          const cv::Point2d d = centre(last->second) - *mapped;
+          speed_kmh = std::hypot(d.x, d.y) / (b - a) * kmh_per_px_frame;
+        }
+      }
+      for (size_t i : boxes) {
+        if (!gt->objects[i].consider) continue;
+        if (!speed_kmh) {
+          ++result.unknown;
+        } else if (*speed_kmh < options.min_speed_kmh) {
+          slow.push_back(i);
+        }
+      }
+    }
+  }
+  for (size_t i : slow) gt->objects[i].consider = false;
+  result.marked = static_cast<long long>(slow.size());
+  return result;
+}
+
+std::string FormatMovingFilterLine(const MovingFilterOptions& options,
+                                   const MovingFilterResult& result) {
+  return fmt::format(
+      "ground truth: {} boxes slower than {:g} km/h (over {} frames at {:g} m/px, {:g} Hz) are "
+      "do-not-care; {} boxes of unknown speed still count",
+      result.marked, options.min_speed_kmh, options.window_frames, options.gsd_m_per_px,
+      options.fps, result.unknown);
+}
+
+}  // namespace aerostack
