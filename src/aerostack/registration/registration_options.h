@@ -52,10 +52,13 @@ struct RegistrationOptions {
   // smaller q are dropped (ip_fop default 0.3; 0 disables the filter).
   double min_roundness = 0.3;
   // Corners closer than this to the image border are not detected, px
-  // [GUESS: half the 11 px KLT window plus the Sobel radius]. 8 before: a
-  // bus driving along the bottom edge of simulated calm had no corners
-  // (motion recall 0.926 -> 0.945 with 6; urban 0.960 -> 0.964).
-  int border_px = 6;
+  // [GUESS, measured; the least cornerSubPix's window allows]. Vehicles
+  // driving along the frame edge have their corners there: on simulated
+  // calm two buses along the bottom edge had < 3 vectors. Motion cluster
+  // recall on urban / parked / calm (400 frames) 8 -> 6: calm 0.926 ->
+  // 0.945; 6 -> 3: 0.984 -> 0.987 / 0.940 -> 0.947 / 0.969 -> 0.981 with
+  // spurious clusters 0.08 -> 0.07 / 0.08 -> 0.07 / 0.03 -> 0.03 per frame.
+  int border_px = 3;
   // cornerSubPix half window (2 -> 5x5), iterations and epsilon (METHOD.md).
   int subpix_half_window = 2;
   int subpix_iterations = 20;
