@@ -261,12 +261,14 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
   timings_.select_ms = watch.ElapsedMs();
   watch.Restart();
 
-  if (!refine) {
+  // cornerSubPix needs an image of at least 2 * half window + 5 px a side;
+  // corners of a smaller one stay at their pixels.
+  const int hw = options_.subpix_half_window;
+  if (!refine || gray.cols < 2 * hw + 5 || gray.rows < 2 * hw + 5) {
     corners->insert(corners->end(), fresh_.begin(), fresh_.end());
     return;
   }
   if (!fresh_.empty()) {
-    const int hw = options_.subpix_half_window;
     cv::cornerSubPix(gray, fresh_, cv::Size(hw, hw), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                       options_.subpix_iterations, options_.subpix_epsilon));

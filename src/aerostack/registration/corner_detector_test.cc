@@ -135,8 +135,17 @@ TEST(CornerDetectorTest, FlatImageAndTinyImageGiveNoCorners) {
   std::vector<cv::Point2f> corners;
   detector.Detect(cv::Mat(100, 100, CV_8UC1, cv::Scalar(128)), {}, 50, &corners);
   EXPECT_TRUE(corners.empty());
-  detector.Detect(Texture({12, 12}, 3), {}, 50, &corners);
+  // No pixel is border_px or more from every edge.
+  const int tiny = 2 * options.border_px;
+  detector.Detect(Texture({tiny, tiny}, 3), {}, 50, &corners);
   EXPECT_TRUE(corners.empty());
+  // One pixel more each way leaves a 1x1 interior, which may hold a corner;
+  // all corners found lie in it.
+  detector.Detect(Texture({tiny + 1, tiny + 1}, 3), {}, 50, &corners);
+  for (const cv::Point2f& p : corners) {
+    EXPECT_EQ(static_cast<int>(p.x), options.border_px);
+    EXPECT_EQ(static_cast<int>(p.y), options.border_px);
+  }
 }
 
 TEST(CornerDetectorTest, RoundnessFilterDropsEdgeLikeCorners) {
