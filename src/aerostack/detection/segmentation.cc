@@ -54,6 +54,9 @@ void SegmentationOptions::DescribeFields(OptionSet* set) {
            Range{0.0, 1e3});
   set->Add("min_long_side_m", &min_long_side_m, "minimum long side of a blob box, m",
            Range{0.0, 1e3});
+  set->Add("max_stack_aspect_ratio", &max_stack_aspect_ratio,
+           "maximum long / short side of a blob box in a stacked patch (0 = no limit)",
+           Range{0.0, 1000.0});
   set->Add("max_long_side_m", &max_long_side_m, "maximum long side of a blob box, m",
            Range{0.0, 1e4});
   set->Add("box_inset_px", &box_inset_px,
@@ -188,12 +191,14 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
   const double min_short_px = options.min_short_side_m / g - kSlack;
   const double min_long_px = options.min_long_side_m / g - kSlack;
   const double max_long_px = options.max_long_side_m / g + kSlack;
+  const double max_aspect = patch.source == "stack" ? options.max_stack_aspect_ratio : 0.0;
   for (int label = 1; label < n_labels; ++label) {
     const int* s = ws.stats.ptr<int>(label);
     const int w = s[cv::CC_STAT_WIDTH], h = s[cv::CC_STAT_HEIGHT], area = s[cv::CC_STAT_AREA];
     const int short_side = std::min(w, h), long_side = std::max(w, h);
     if (area < min_area_px || short_side < min_short_px || long_side < min_long_px ||
-        long_side > max_long_px) {
+        long_side > max_long_px ||
+        (max_aspect > 0 && long_side > max_aspect * short_side)) {
       continue;
     }
     Blob blob;

@@ -59,6 +59,20 @@ struct SegmentationOptions {
   double min_short_side_m = 0.9;
   double min_long_side_m = 1.8;
   double max_long_side_m = 25.0;
+  // Maximum long / short side of a blob box found in a stacked patch (0 =
+  // no limit) [GUESS, measured]. Lane markings parallel to the motion stay
+  // sharp in a stack (a line shifted along itself is unchanged) while the
+  // vehicle beside them and the background blur, so segmentation in a stack
+  // found them as thin blobs along the whole patch (e.g. 6 x 77 px); on
+  // simulated overtake-1 / texture-1 / parked-1 (1280x720, 400 frames,
+  // median stacking) such blobs made most of the stacks' false alarms. A car
+  // is ~2:1. Segmentation f, no limit -> 6 -> 4 -> 3: overtake-1 0.662 ->
+  // 0.682 -> 0.688 -> 0.687, texture-1 0.652 -> 0.690 -> 0.713 -> 0.718,
+  // parked-1 0.662 -> 0.662 -> 0.667 -> 0.664; with 4 urban-1 0.772 -> 0.793,
+  // calm-1 unchanged. Motion ROIs keep such blobs: there they are mostly a
+  // vehicle joined to a marking, and a limit of 6 on every patch cost recall
+  // (texture-1, stacking off, f 0.716 -> 0.697).
+  double max_stack_aspect_ratio = 4.0;
   // Each blob box is shrunk by this much on every side, px. The magnitude
   // ring of a step edge straddles it (Sobel and CLBP: one pixel outside, one
   // inside), so the raw box of a clean outline is one pixel too large on each

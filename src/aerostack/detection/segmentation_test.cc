@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -138,9 +140,11 @@ class BlobFilterTest : public ::testing::Test {
     options_.min_long_side_m = 10;
     options_.max_long_side_m = 30;
   }
-  std::vector<Blob> Blobs() const {
+  std::vector<Blob> Blobs(const std::string& source = "roi") const {
+    SearchPatch patch = PatchFrom(image_);
+    patch.source = source;
     std::vector<Blob> blobs;
-    SegmentBlobs(options_, PatchFrom(image_), &blobs);
+    SegmentBlobs(options_, patch, &blobs);
     return blobs;
   }
   cv::Mat image_;
@@ -170,6 +174,20 @@ TEST_F(BlobFilterTest, LimitsAreInclusive) {
   EXPECT_EQ(Blobs().size(), 1u);
   options_.min_short_side_m = 8.1;
   EXPECT_EQ(Blobs().size(), 0u);
+}
+
+TEST_F(BlobFilterTest, AspectLimitAppliesToStackedPatchesOnly) {
+  // A is 8 x 14 (1.75:1), C is 8 x 42 (5.25:1).
+  options_.max_long_side_m = 42;
+  options_.max_stack_aspect_ratio = 4;
+  EXPECT_EQ(Blobs("roi").size(), 2u);
+  const std::vector<Blob> stacked = Blobs("stack");
+  ASSERT_EQ(stacked.size(), 1u);
+  EXPECT_EQ(stacked[0].box, (Box{9, 9, 8, 14}));
+  options_.max_stack_aspect_ratio = 5.25;  // inclusive
+  EXPECT_EQ(Blobs("stack").size(), 2u);
+  options_.max_stack_aspect_ratio = 0;  // no limit
+  EXPECT_EQ(Blobs("stack").size(), 2u);
 }
 
 TEST_F(BlobFilterTest, InsetRecoversTheRectangle) {
