@@ -69,7 +69,10 @@ struct SegmentationOptions {
   // is ~2:1. Segmentation f, no limit -> 6 -> 4 -> 3: overtake-1 0.662 ->
   // 0.682 -> 0.688 -> 0.687, texture-1 0.652 -> 0.690 -> 0.713 -> 0.718,
   // parked-1 0.662 -> 0.662 -> 0.667 -> 0.664; with 4 urban-1 0.772 -> 0.793,
-  // calm-1 unchanged. Motion ROIs keep such blobs: there they are mostly a
+  // calm-1 unchanged. Pooled over seeds 1-3 the gain is small (no limit ->
+  // 4: urban 0.806 -> 0.808, texture 0.708 -> 0.713, overtake 0.708 ->
+  // 0.711, parked 0.735 -> 0.734, calm and occlusion unchanged; texture-2
+  // and -3 lose 0.024 and 0.011). Motion ROIs keep such blobs: there they are mostly a
   // vehicle joined to a marking, and a limit of 6 on every patch cost recall
   // (texture-1, stacking off, f 0.716 -> 0.697).
   double max_stack_aspect_ratio = 4.0;
