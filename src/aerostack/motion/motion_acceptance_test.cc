@@ -9,10 +9,10 @@
 // issue's registration and spurious-cluster targets (corner error median
 // < 0.05 px, p99 < 0.3 px, < 0.2 spurious clusters per frame), which the
 // defaults meet on both presets (measured on these 150 frames: urban 0.041 /
-// 0.24 px, 0.06 per frame; parked 0.032 / 0.10 px, 0.09 per frame), the
-// recall target (>= 0.97) on urban (measured 0.991), and on parked, which
-// misses it at 400 frames (0.940), a regression bound a margin below the
-// measured 0.964. Each target is printed as "met" / "NOT met".
+// 0.23 px, 0.07 per frame; parked 0.033 / 0.09 px, 0.09 per frame), the
+// recall target (>= 0.97) on urban (measured 0.990), and on parked, which
+// misses it at 400 frames (0.947), a regression bound a margin below the
+// measured 0.969. Each target is printed as "met" / "NOT met".
 #include "aerostack/motion/motion_acceptance.h"
 
 #include <gtest/gtest.h>
@@ -71,7 +71,7 @@ TEST(MotionAcceptanceTest, Urban) {
 TEST(MotionAcceptanceTest, Parked) {
   const MotionScore s = ScoreSimulation(Preset("parked"), RegistrationOptions{}, MotionOptions{});
   s.Print("parked 1280x720");
-  Check(s, {0.94, 0.2, 0.05, 0.3});
+  Check(s, {0.95, 0.2, 0.05, 0.3});
 }
 
 }  // namespace
