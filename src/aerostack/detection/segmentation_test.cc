@@ -2,12 +2,11 @@
 
 #include <gtest/gtest.h>
 
-#include <string>
-
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 #include <thread>
 #include <vector>
 

@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-#include "aerostack/util/error.h"
+#include "aerostack/util/options.h"
 
 namespace aerostack {
 namespace {
@@ -29,21 +29,16 @@ std::optional<cv::Point2d> MapForward(const std::map<int, Homography>& H_curr_fr
 
 }  // namespace
 
-void MovingFilterOptions::Check() const {
-  if (!(min_speed_kmh >= 0) || !std::isfinite(min_speed_kmh)) {
-    throw Error(fmt::format("moving filter: min speed must be >= 0 km/h, got {}", min_speed_kmh));
-  }
-  if (window_frames < 2 || window_frames > 10000) {
-    throw Error(
-        fmt::format("moving filter: window must be 2..10000 frames, got {}", window_frames));
-  }
-  if (!(gsd_m_per_px > 0) || !std::isfinite(gsd_m_per_px)) {
-    throw Error(fmt::format("moving filter: GSD must be > 0 m/px, got {}", gsd_m_per_px));
-  }
-  if (!(fps > 0) || !std::isfinite(fps)) {
-    throw Error(fmt::format("moving filter: fps must be > 0, got {}", fps));
-  }
+void MovingFilterOptions::DescribeFields(OptionSet* set) {
+  set->Add("min_speed_kmh", &min_speed_kmh, "slowest ground speed that counts as moving, km/h",
+           Range{0.0, 1000.0});
+  set->Add("window_frames", &window_frames, "frames over which the speed is measured",
+           Range{2, 10000});
+  set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance, m/px", Range{0.01, 10.0});
+  set->Add("fps", &fps, "frame rate, Hz", Range{1.0, 1000.0});
 }
+
+void MovingFilterOptions::Check() const { CheckFields(*this); }
 
 MovingFilterResult MarkStationaryDoNotCare(const std::map<int, Homography>& H_curr_from_prev,
                                            const MovingFilterOptions& options, GroundTruth* gt) {

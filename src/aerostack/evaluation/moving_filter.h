@@ -25,7 +25,10 @@
 
 namespace aerostack {
 
+class OptionSet;
+
 struct MovingFilterOptions {
+  static constexpr const char* kSection = "moving_filter";
   // Slowest ground speed that counts as moving; the motion stage's default
   // motion.min_speed_kmh, below which no motion vector is made.
   double min_speed_kmh = 5.0;
@@ -35,7 +38,8 @@ struct MovingFilterOptions {
   int window_frames = 25;
   double gsd_m_per_px = 0.3;
   double fps = 25.0;
-  // Throws aerostack::Error naming the bad value.
+  void DescribeFields(OptionSet* set);
+  // Throws aerostack::Error naming the bad value (ranges of DescribeFields).
   void Check() const;
 };
 
