@@ -64,6 +64,12 @@ void DetectorOptions::Check() const {
   CheckFields(*this);
   CheckOption(gsd_m_per_px > 0 && gsd_m_per_px < 100, "pipeline", "gsd_m_per_px", gsd_m_per_px,
               "must be in (0, 100)");
+  // The cascade drops a window once its running sum reaches
+  // cascade_threshold, so a higher value than the score threshold would
+  // silently drop windows that score above it.
+  CheckOption(!use_cascade || use_model_threshold || cascade_threshold < score_threshold,
+              kSection, "cascade_threshold", cascade_threshold,
+              "must be below detector.score_threshold (or set detector.use_cascade = false)");
   ParsedScales();
 }
 

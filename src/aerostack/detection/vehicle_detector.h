@@ -34,9 +34,14 @@ struct DetectorOptions {
   // shipped model's stored threshold (0, chosen on held-out real drone
   // images) is too strict on aerial video from another camera: on simulated
   // calm / urban (1280x720, 400 frames, seed 1, stacking off) -2 with the
-  // cascade at -3 raised the f-score 0.855 -> 0.885 and 0.695 -> 0.770
-  // [MEASURED, README "Detection"].
-  double score_threshold = -2.0;
+  // cascade at -3 raised the f-score 0.855 -> 0.885 and 0.695 -> 0.770.
+  // -2 -> -4 (cascade -3 -> -5, min_valid_fraction 0.2), seed 1 of five
+  // presets: urban 0.878 -> 0.894, parked 0.810 -> 0.826, occlusion 0.726 ->
+  // 0.761, overtake 0.872 -> 0.890, texture 0.799 -> 0.797, calm unchanged
+  // (0.930); -6 gave 0.894 / 0.823 / 0.771 / 0.897 / 0.784, -8 lost more on
+  // texture [MEASURED, README "Detection"]. Footage far from the training
+  // domain needs its own threshold (README "EgTest01": -12 there).
+  double score_threshold = -4.0;
   // Use the threshold stored in the model file (chosen by train-detector).
   bool use_model_threshold = false;
   // Window step in cells of the aggregated channels (1 cell = shrink px at
@@ -66,12 +71,19 @@ struct DetectorOptions {
   // GSD the model was trained at and GSD of the input, m/px (paper: ~0.3).
   double model_gsd_m_per_px = 0.3;
   double gsd_m_per_px = 0.3;
-  // Windows with fewer valid (in-frame) pixels than this fraction are skipped.
-  double min_valid_fraction = 0.5;
+  // Windows with fewer valid (in-frame) pixels than this fraction are
+  // skipped. A vehicle fills about a quarter of the window (8x16 of 16x32
+  // px), so a window with 20 % real pixels can still hold one: a vehicle cut
+  // by the frame border, or a truck in a tight ROI scanned at the coarse
+  // scale, where the patch is padded with invalid pixels. Detector f-score
+  // (seed 1, stacking off, threshold -2), 0.5 -> 0.2: calm-1 0.927 -> 0.930,
+  // calm-2 0.944 -> 0.954, calm-3 0.873 -> 0.923 (two trucks found), urban-1
+  // 0.858 -> 0.878; 0.35 and 0.1 are within 0.001 of 0.2 [MEASURED].
+  double min_valid_fraction = 0.2;
   // Constant soft cascade (Dollar's cascThr = -1): stop scoring a window as
   // soon as the running sum drops to this value.
   bool use_cascade = true;
-  double cascade_threshold = -3.0;
+  double cascade_threshold = -5.0;
 
   std::vector<double> ParsedScales() const;  // throws aerostack::Error naming detector.scales
   void DescribeFields(OptionSet* set);

@@ -145,6 +145,7 @@ TEST(VehicleDetectorTest, SkipsWindowsOutsideTheValidArea) {
 TEST(VehicleDetectorTest, CascadeDoesNotChangeDetections) {
   DetectorOptions with = SingleScale(), without = SingleScale();
   without.use_cascade = false;
+  with.score_threshold = 0.0;
   with.cascade_threshold = -1.0;
   std::vector<ScoredBox> a, b;
   SearchPatch patch;
@@ -233,6 +234,11 @@ TEST(VehicleDetectorTest, BadOptionsAreErrors) {
   EXPECT_THROW(o.Check(), Error);
   o.scales = "1,0";
   EXPECT_THROW(o.Check(), Error);
+  o = DetectorOptions{};
+  o.cascade_threshold = o.score_threshold;  // would drop windows scoring above the threshold
+  EXPECT_THROW(o.Check(), Error);
+  o.use_cascade = false;
+  EXPECT_NO_THROW(o.Check());
   o = DetectorOptions{};
   o.model_path = "/nonexistent/model";
   EXPECT_THROW(VehicleDetector{o}, Error);
