@@ -4,7 +4,9 @@
 // and with stacking side by side). --json FILE writes the numbers: one file
 // gives an object with the keys tp fp fn precision recall f_score n_moda
 // n_modp (and more); several give {"gt":..,"columns":[{"name":..,"det":..,
-// ...}, ...]}.
+// ...}, ...]}. --score-sweep A:B:STEP adds precision and recall as the
+// score threshold varies (evaluation/score_sweep.h), and --sweep-blocks N a
+// two-fold check of the threshold chosen for --target-recall.
 #include <fmt/core.h>
 
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include "aerostack/evaluation/detection_files.h"
 #include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/evaluation/report.h"
+#include "aerostack/evaluation/score_sweep.h"
 #include "aerostack/evaluation/sequence_evaluation.h"
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/io/homography_io.h"
@@ -45,6 +48,10 @@ struct EvalState {
   std::optional<double> moving_kmh;
   std::string homographies;
   MovingFilterOptions moving;
+  // Score threshold sweep of a single --det file (score_sweep.h).
+  std::string score_sweep;
+  int sweep_blocks = 0;  // 0 = no two-fold check
+  double target_recall = 0.95;
 };
 
 std::vector<std::string> ColumnNames(const EvalState& s) {
@@ -94,6 +101,19 @@ int RunEval(const EvalState& s) {
         MarkStationaryDoNotCare(ReadHomographies(s.homographies), moving, &gt);
     std::printf("%s\n", FormatMovingFilterLine(moving, marked).c_str());
   }
+  std::vector<double> thresholds;
+  if (!s.score_sweep.empty()) {
+    if (s.det.size() != 1) throw Error("--score-sweep takes exactly one --det file");
+    thresholds = ParseThresholdList(s.score_sweep, "--score-sweep");
+  } else if (s.sweep_blocks != 0) {
+    throw Error("--sweep-blocks needs --score-sweep");
+  }
+  if (s.sweep_blocks < 0 || s.sweep_blocks > 1000000) {
+    throw Error(fmt::format("--sweep-blocks {}: must be in [1, 1000000] frames", s.sweep_blocks));
+  }
+  if (!(s.target_recall > 0 && s.target_recall <= 1)) {
+    throw Error(fmt::format("--target-recall {}: must be in (0, 1]", s.target_recall));
+  }
   const std::vector<std::string> names = ColumnNames(s);
   std::vector<ResultColumn> columns;
   nlohmann::json json_columns = nlohmann::json::array();
@@ -118,6 +138,38 @@ int RunEval(const EvalState& s) {
     json_columns.push_back(std::move(j));
   }
   std::fputs(FormatResultTable(columns).c_str(), stdout);
+  if (!thresholds.empty()) {
+    const std::vector<FrameDetections> det = ReadDetectionsFile(s.det[0], s.one_based);
+    const std::vector<ScoreSweepRow> rows = SweepScoreThreshold(options, gt, det, thresholds);
+    std::printf("\nscore threshold sweep of %s (detections with score >= threshold):\n%s",
+                s.det[0].c_str(), FormatScoreSweep(rows).c_str());
+    nlohmann::json sweep = nlohmann::json::array();
+    for (const ScoreSweepRow& r : rows) {
+      nlohmann::json j = ResultToJson(r.result);
+      j["threshold"] = r.threshold;
+      j["detections_per_frame"] = r.detections_per_frame;
+      sweep.push_back(std::move(j));
+    }
+    json_columns[0]["score_sweep"] = std::move(sweep);
+    if (s.sweep_blocks > 0) {
+      const std::vector<FoldCalibration> folds = CalibrateThresholdTwoFold(
+          options, gt, det, thresholds, s.sweep_blocks, s.target_recall);
+      std::fputs(FormatFoldCalibration(folds, s.sweep_blocks, s.target_recall).c_str(), stdout);
+      nlohmann::json jf = nlohmann::json::array();
+      for (const FoldCalibration& c : folds) {
+        nlohmann::json j{{"fold", c.fold}, {"found", c.found}};
+        if (c.found) {
+          j["threshold"] = c.threshold;
+          j["calibration"] = ResultToJson(c.calibration);
+          j["held_out"] = ResultToJson(c.held_out);
+        }
+        jf.push_back(std::move(j));
+      }
+      json_columns[0]["folds"] = {{"block_frames", s.sweep_blocks},
+                                  {"target_recall", s.target_recall},
+                                  {"folds", std::move(jf)}};
+    }
+  }
 
   if (!s.json.empty()) {
     nlohmann::json out;
@@ -166,6 +218,15 @@ CommandRun SetUp(CLI::App* sub) {
   sub->add_option("--fps", s->moving.fps, "frame rate for --moving-kmh")->capture_default_str();
   sub->add_option("--moving-window", s->moving.window_frames,
                   "frames over which --moving-kmh measures the speed")
+      ->capture_default_str();
+  sub->add_option("--score-sweep", s->score_sweep,
+                  "also score the detections with score >= t for t in A:B:STEP (or t1,t2,..); "
+                  "one --det only");
+  sub->add_option("--sweep-blocks", s->sweep_blocks,
+                  "with --score-sweep: two-fold check over alternating blocks of N frames of the "
+                  "threshold chosen for --target-recall");
+  sub->add_option("--target-recall", s->target_recall,
+                  "recall the --sweep-blocks check chooses the threshold for")
       ->capture_default_str();
   return [s] { return RunEval(*s); };
 }

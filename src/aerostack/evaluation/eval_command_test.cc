@@ -158,6 +158,55 @@ TEST(EvalCommandTest, MovingKmhScoresOnlyMovingObjects) {
   EXPECT_NE(alone.err.find("--homographies"), std::string::npos) << alone.err;
 }
 
+TEST(EvalCommandTest, ScoreSweepAndTwoFoldCheck) {
+  // Car 2 is found on every frame with score 10, car 1 on frame f with score
+  // f, and a false alarm scores -1 on every frame.
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const std::string det = dir + "/scored.csv";
+  {
+    std::ofstream out(det);
+    for (int f = 0; f < 6; ++f) {
+      out << f << ",-1," << 10 + f << ",10,10,20," << f << ",-1,-1,-1\n";
+      out << f << ",-1,60," << 30 + f << ",10,20,10,-1,-1,-1\n";
+      out << f << ",-1,300,300,10,20,-1,-1,-1,-1\n";
+    }
+  }
+  const RunResult r =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --score-sweep -1:5:1 " +
+                            "--sweep-blocks 2 --target-recall 0.75 --json " + dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir + "/s.json"));
+  ASSERT_EQ(j["score_sweep"].size(), 7u);
+  for (const auto& row : j["score_sweep"]) {
+    const int t = row["threshold"].get<int>();
+    SCOPED_TRACE(t);
+    EXPECT_EQ(row["tp"], 6 + std::max(0, 6 - std::max(t, 0)));
+    EXPECT_EQ(row["fp"], t <= -1 ? 6 : 0);
+  }
+  // Blocks of 2 frames: fold 0 = frames 0, 1, 4, 5; fold 1 = frames 2, 3.
+  // Fold 0 needs 6 of 8 hits: car 1 on two of {0, 1, 4, 5}, so t = 4; fold 1
+  // then finds car 1 on neither frame 2 nor 3 (recall 2/4).
+  const auto& folds = j["folds"]["folds"];
+  ASSERT_EQ(folds.size(), 2u);
+  EXPECT_EQ(folds[0]["threshold"], 4);
+  EXPECT_DOUBLE_EQ(folds[0]["held_out"]["recall"].get<double>(), 0.5);
+  EXPECT_EQ(folds[1]["threshold"], 3);
+  EXPECT_DOUBLE_EQ(folds[1]["held_out"]["recall"].get<double>(), 0.75);
+  EXPECT_NE(r.out.find("score threshold sweep"), std::string::npos) << r.out;
+
+  const RunResult two =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --det " + gt + " --score-sweep 0:1:1");
+  EXPECT_EQ(two.exit_code, 1);
+  EXPECT_NE(two.err.find("exactly one --det"), std::string::npos) << two.err;
+  const RunResult bad = RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --score-sweep 1:0:1");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--score-sweep"), std::string::npos) << bad.err;
+  const RunResult blocks = RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --sweep-blocks 5");
+  EXPECT_EQ(blocks.exit_code, 1);
+  EXPECT_NE(blocks.err.find("--sweep-blocks needs --score-sweep"), std::string::npos) << blocks.err;
+}
+
 TEST(EvalCommandTest, ErrorsAreOneLineAndNonZero) {
   const std::string dir = testing::MakeTempDir();
   const std::string gt = WriteGroundTruth(dir);
