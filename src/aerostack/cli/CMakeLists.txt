@@ -21,5 +21,6 @@ set_target_properties(aerostack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BI
 aerostack_add_test(NAME cli/cli_test SOURCES cli_test.cc DEPS aerostack_util opencv_imgcodecs opencv_videoio)
 if(AEROSTACK_BUILD_TESTS)
   set_property(TEST cli/cli_test APPEND PROPERTY ENVIRONMENT "AEROSTACK_BINARY=$<TARGET_FILE:aerostack>")
+  set_property(TEST cli/cli_test APPEND PROPERTY ENVIRONMENT "AEROSTACK_CONFIGS_DIR=${PROJECT_SOURCE_DIR}/configs")
   add_dependencies(cli_cli_test aerostack)
 endif()

@@ -63,6 +63,21 @@ class CliTest : public ::testing::Test {
   std::string dir_;
 };
 
+TEST_F(CliTest, ShippedConfigFilesAreValidAndChangeTheDefaults) {
+  const char* dir = std::getenv("AEROSTACK_CONFIGS_DIR");
+  ASSERT_NE(dir, nullptr) << "AEROSTACK_CONFIGS_DIR not set (run through ctest)";
+  const std::string defaults = Aerostack("config --defaults").out;
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    const CommandOutput check = Aerostack("config --check " + entry.path().string());
+    EXPECT_EQ(check.exit_code, 0) << entry.path() << ": " << check.out;
+    EXPECT_NE(check.out, defaults) << entry.path();
+  }
+  EXPECT_GE(files, 1);
+}
+
 TEST_F(CliTest, HelpAndDefaults) {
   const CommandOutput help = Aerostack("--help");
   EXPECT_EQ(help.exit_code, 0);
