@@ -2,9 +2,10 @@
 // ms/frame, fps, peak RSS and f-score on simulated `urban` and `dense` clips
 // at 1280x720 and 1920x1080, median stacking, both methods, 1 thread and all
 // cores, plus the frame-differencing baseline -- all on identical frames in
-// the same run. Each configuration runs in its own child process so its peak
-// RSS is its own. Input is an MJPEG video (decoded on the read-ahead thread),
-// as a user's file would be.
+// the same run; also the search patches per frame and the detection step's
+// wall time per patch (issue 5: time per ROI). Each configuration runs in
+// its own child process so its peak RSS is its own. Input is an MJPEG video
+// (decoded on the read-ahead thread), as a user's file would be.
 //
 //   build/bench/pipeline_bench [--frames 150] [--sizes 1280x720,1920x1080]
 //                              [--presets urban,dense] [--cache DIR]
@@ -46,6 +47,7 @@ struct Config {
 struct Row {
   double fps = 0, peak_rss_mb = 0, f_score = 0, precision = 0, recall = 0;
   double read_wait_ms = 0;
+  double patches_per_frame = 0;  // search patches (motion ROIs and stacks) detection ran on
   std::vector<std::pair<std::string, double>> stage_ms;  // per frame
 };
 
@@ -75,8 +77,9 @@ std::string RunOne(const Config& c, const std::string& video, const std::string&
   const EvaluationResult r = EvaluateSequence(EvaluationOptions{}, gt, run.frames_out).result;
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::string text = fmt::format("{} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
-                                 r.f_score, r.precision, r.recall, run.read_ms / run.frames);
+  std::string text = fmt::format("{} {} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
+                                 r.f_score, r.precision, r.recall, run.read_ms / run.frames,
+                                 static_cast<double>(run.patches) / run.frames);
   for (const auto& [stage, ms] : run.stage_ms.totals()) {
     std::string name = stage;
     for (char& ch : name)
@@ -111,7 +114,8 @@ Row RunInChild(const Config& c, const std::string& video, const std::string& gt)
   if (text.rfind("error", 0) == 0 || text.empty()) throw std::runtime_error("child: " + text);
   Row row;
   std::istringstream in(text);
-  in >> row.fps >> row.peak_rss_mb >> row.f_score >> row.precision >> row.recall >> row.read_wait_ms;
+  in >> row.fps >> row.peak_rss_mb >> row.f_score >> row.precision >> row.recall >> row.read_wait_ms >>
+      row.patches_per_frame;
   for (std::string name; in >> name;) {
     double ms = 0;
     in >> ms;
@@ -151,8 +155,8 @@ int main(int argc, char** argv) {
   for (const auto& a : g_assignments) set_text += " --set " + a;
   std::printf("# command: pipeline_bench --frames %d --sizes %s --presets %s --methods %s%s\n",
               frames, sizes.c_str(), presets.c_str(), methods.c_str(), set_text.c_str());
-  std::printf("| size | preset | method | stacking | threads | fps | ms/frame by stage | read wait | peak RSS MB | P | R | f |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| size | preset | method | stacking | threads | fps | ms/frame by stage | patches/frame | detection ms/patch | read wait | peak RSS MB | P | R | f |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& size : SplitFields(sizes)) {
     int w = 0, h = 0;
     if (!ParseFrameSize(size, &w, &h)) {
@@ -193,14 +197,20 @@ int main(int argc, char** argv) {
       if (!no_baseline) configs.push_back({DetectionMethod::kBaselineDiff, StackingMode::kOff, 0});
       for (const auto& c : configs) {
         const Row row = RunInChild(c, video, gt);
-        std::string stages;
-        for (const auto& [name, ms] : row.stage_ms) stages += fmt::format("{} {:.1f}; ", name, ms);
-        std::printf("| %dx%d | %s | %s | %s | %s | %.1f | %s | %.1f | %.0f | %.3f | %.3f | %.3f |\n", w,
-                    h, preset.c_str(), std::string(ToString(c.method)).c_str(),
+        std::string stages, per_patch = "-";
+        for (const auto& [name, ms] : row.stage_ms) {
+          stages += fmt::format("{} {:.1f}; ", name, ms);
+          // Wall time of the detection step over the patches it ran on.
+          if (name == "detection" && row.patches_per_frame > 0) {
+            per_patch = fmt::format("{:.3f}", ms / row.patches_per_frame);
+          }
+        }
+        std::printf("| %dx%d | %s | %s | %s | %s | %.1f | %s | %.1f | %s | %.1f | %.0f | %.3f | %.3f | %.3f |\n",
+                    w, h, preset.c_str(), std::string(ToString(c.method)).c_str(),
                     std::string(ToString(c.stacking)).c_str(),
                     c.threads == 0 ? fmt::format("all ({})", cores).c_str() : "1", row.fps,
-                    stages.c_str(), row.read_wait_ms, row.peak_rss_mb, row.precision, row.recall,
-                    row.f_score);
+                    stages.c_str(), row.patches_per_frame, per_patch.c_str(), row.read_wait_ms,
+                    row.peak_rss_mb, row.precision, row.recall, row.f_score);
         std::fflush(stdout);
       }
     }
