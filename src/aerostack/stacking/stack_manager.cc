@@ -92,6 +92,9 @@ void StackingOptions::DescribeFields(OptionSet* set) {
   set->Add("max_vectors_per_master", &max_vectors_per_master,
            "most motion vectors related to one master", Range{1, 10000});
   set->Add("max_masters", &max_masters, "most masters (and stacks) at a time", Range{1, 10000});
+  set->Add("preallocated_stacks", &preallocated_stacks,
+           "stacks allocated before the first frame (freed stacks are kept up to max(8, this))",
+           Range{0, 10000});
   set->Add("use_master_direction", &use_master_direction,
            "pose update uses the direction of the master's median velocity for every vector "
            "(else each vector's own direction)");
@@ -123,6 +126,8 @@ void StackingOptions::Check() const {
     CheckOption(h_min < height, kSection, "h_min", h_min,
                 "must be below stacking.height: a circular buffer never holds more layers");
   }
+  CheckOption(preallocated_stacks <= max_masters, kSection, "preallocated_stacks",
+              preallocated_stacks, "must be <= stacking.max_masters");
   CheckOption(max_vectors_per_master >= min_vectors_per_master, kSection, "max_vectors_per_master",
               max_vectors_per_master, "must be >= stacking.min_vectors_per_master");
   CheckOption(AreaWidthPx() >= 4 && AreaWidthPx() <= 4000, kSection,
@@ -165,8 +170,8 @@ Suitability CheckSuitability(const StackingOptions& options, const MasterInfo& m
 
 namespace {
 
-// Freed stacks kept for reuse.
-constexpr size_t kMaxPooledStacks = 8;
+// Freed stacks kept for reuse, at least (StackingOptions::preallocated_stacks).
+constexpr size_t kMinPooledStacks = 8;
 
 bool Finite(const MotionVector& v) {
   return std::isfinite(v.position.x) && std::isfinite(v.position.y) &&
@@ -212,9 +217,31 @@ struct StackManager::Impl {
     double theta_source = 0;  // this frame's direction for use_master_direction
   };
 
-  explicit Impl(const StackingOptions& o) : options(o) {}
+  explicit Impl(const StackingOptions& o)
+      : options(o),
+        pool_cap(std::max(kMinPooledStacks, static_cast<size_t>(std::max(0, o.preallocated_stacks)))) {}
+
+  std::unique_ptr<ImageStack> NewStack() const {
+    return std::make_unique<ImageStack>(options.arrangement, options.AreaWidthPx(),
+                                        options.AreaLengthPx(), options.height);
+  }
+
+  void Preallocate(int n) {
+    while (static_cast<int>(pool.size()) < n) pool.push_back(NewStack());
+  }
+
+  // Keeps the stacks of `old` (live and pooled) for reuse, up to the cap.
+  void AdoptStacks(Impl* old) {
+    for (auto& st : old->states) {
+      if (pool.size() < pool_cap && st.stack) pool.push_back(std::move(st.stack));
+    }
+    for (auto& st : old->pool) {
+      if (pool.size() < pool_cap) pool.push_back(std::move(st));
+    }
+  }
 
   const StackingOptions& options;
+  const size_t pool_cap;          // freed stacks kept for reuse
   std::vector<MasterInfo> infos;  // ascending id
   std::vector<State> states;      // parallel to infos
   std::unordered_map<int64_t, Link> links;
@@ -298,8 +325,7 @@ struct StackManager::Impl {
       stack->set_median_kernel(kernel);
       return stack;
     }
-    auto stack = std::make_unique<ImageStack>(options.arrangement, options.AreaWidthPx(),
-                                              options.AreaLengthPx(), options.height);
+    auto stack = NewStack();
     stack->set_median_kernel(kernel);
     return stack;
   }
@@ -333,7 +359,7 @@ struct StackManager::Impl {
         ++m;
         continue;
       }
-      if (pool.size() < kMaxPooledStacks) pool.push_back(std::move(states[m].stack));
+      if (pool.size() < pool_cap) pool.push_back(std::move(states[m].stack));
       infos.erase(infos.begin() + static_cast<long>(m));
       states.erase(states.begin() + static_cast<long>(m));
     }
@@ -541,14 +567,17 @@ struct StackManager::Impl {
 StackManager::StackManager(const StackingOptions& options)
     : options_(options), impl_(std::make_unique<Impl>(options_)) {
   options_.Check();
+  impl_->Preallocate(options_.preallocated_stacks);
 }
 
 StackManager::~StackManager() = default;
 
 void StackManager::Reset() {
   const MedianKernel kernel = impl_->kernel;
-  impl_ = std::make_unique<Impl>(options_);
-  impl_->kernel = kernel;
+  auto fresh = std::make_unique<Impl>(options_);
+  fresh->kernel = kernel;
+  fresh->AdoptStacks(impl_.get());  // no allocation in the frame loop after a restart
+  impl_ = std::move(fresh);
   timings_ = {};
 }
 

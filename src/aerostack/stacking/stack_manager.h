@@ -116,6 +116,12 @@ struct StackingOptions {
   // Upper bound on the number of masters (memory bound) [GUESS; the paper has
   // < 50 per image].
   int max_masters = 100;
+  // Stacks allocated when the manager is made, before the first frame: a new
+  // 100x300x50 stack is 1.5 MB that the frame loop would otherwise zero-fill
+  // and page-fault in when masters start (about 5 % of the pipeline thread on
+  // simulated urban). Freed stacks are kept for reuse, up to max(8, this)
+  // [GUESS: the busiest simulated scenes have ~20 masters at a time].
+  int preallocated_stacks = 24;
 
   // Pose update: related vector directions from the master's median velocity
   // (true, [PAPER hint]) or each vector's own direction_rad.

@@ -762,6 +762,7 @@ TEST(StackMemoryTest, StateStaysFlatOverALongSequenceWithChurn) {
   };
   std::vector<Car> cars;
   std::mt19937 rng(1);
+  const size_t pool_cap = std::max<size_t>(8, static_cast<size_t>(options.preallocated_stacks));
   size_t peak_masters = 0, bytes_at_1000 = 0;
   const int frames = 6000;
   for (int t = 0; t < frames; ++t) {
@@ -797,7 +798,7 @@ TEST(StackMemoryTest, StateStaysFlatOverALongSequenceWithChurn) {
     manager.InitializeFromDetections(detections, motion);
     ASSERT_LE(manager.tracked_links(), tracks.size());
     ASSERT_LE(manager.memory_bytes(),
-              (manager.masters().size() + 8) * per_stack + 64 * manager.tracked_links())
+              (manager.masters().size() + pool_cap) * per_stack + 64 * manager.tracked_links())
         << "t " << t;
     peak_masters = std::max(peak_masters, manager.masters().size());
     if (t == 1000) bytes_at_1000 = manager.memory_bytes();
@@ -810,7 +811,38 @@ TEST(StackMemoryTest, StateStaysFlatOverALongSequenceWithChurn) {
   EXPECT_GE(peak_masters, 20u);
   EXPECT_EQ(manager.masters().size(), 0u);
   EXPECT_EQ(manager.tracked_links(), 0u);
-  EXPECT_LE(manager.memory_bytes(), 8 * per_stack);  // only the pool of freed stacks
+  EXPECT_LE(manager.memory_bytes(), pool_cap * per_stack);  // only the pool of freed stacks
+}
+
+// Stacks are allocated before the first frame, serve new masters, and are
+// kept (not freed and allocated again) across a restart.
+TEST(StackMemoryTest, PreallocatedStacksServeMastersAndSurviveAReset) {
+  StackingOptions options = SmallOptions();
+  options.preallocated_stacks = 3;
+  const size_t stack_bytes =
+      ImageStack(options.arrangement, options.AreaWidthPx(), options.AreaLengthPx(), options.height)
+          .memory_bytes();
+  StackManager manager(options);
+  EXPECT_EQ(manager.memory_bytes(), 3 * stack_bytes);
+  const MotionFrame f0 = MakeFrame(0, ThreeMasterTracks());
+  const std::vector<Detection> three = {MakeDetection(95, 95, 10, 10), MakeDetection(115, 95, 10, 10),
+                                        MakeDetection(135, 95, 10, 10)};
+  manager.Update(kGray, f0);
+  manager.InitializeFromDetections(three, f0);
+  ASSERT_EQ(manager.masters().size(), 3u);
+  const size_t links = manager.memory_bytes() - 3 * stack_bytes;
+  EXPECT_EQ(manager.tracked_links(), 9u);
+  EXPECT_GT(links, 0u);
+  manager.Reset();  // as after an unregistered frame
+  EXPECT_EQ(manager.masters().size(), 0u);
+  EXPECT_EQ(manager.memory_bytes(), 3 * stack_bytes);  // the three stacks wait in the pool
+  manager.Update(kGray, f0);
+  manager.InitializeFromDetections(three, f0);
+  EXPECT_EQ(manager.masters().size(), 3u);
+  EXPECT_EQ(manager.memory_bytes(), 3 * stack_bytes + links);
+
+  options.preallocated_stacks = options.max_masters + 1;
+  EXPECT_THROW(options.Check(), Error);
 }
 
 }  // namespace
