@@ -3,29 +3,24 @@
 #include <fmt/core.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 
 #include "aerostack/evaluation/sequence_evaluation.h"
-#include "aerostack/util/error.h"
 #include "aerostack/io/text_fields.h"
+#include "aerostack/util/error.h"
 
 namespace aerostack {
 namespace {
 
 std::vector<FrameDetections> AtLeast(const std::vector<FrameDetections>& detections,
-                                     double threshold, long long* kept_in_range, int first,
-                                     int last) {
+                                     double threshold) {
   std::vector<FrameDetections> out;
   out.reserve(detections.size());
-  *kept_in_range = 0;
   for (const FrameDetections& f : detections) {
     FrameDetections g{f.frame, {}};
     for (const Detection& d : f.detections) {
       if (d.score >= threshold) g.detections.push_back(d);
     }
-    if (f.frame >= first && f.frame <= last) *kept_in_range += g.detections.size();
     out.push_back(std::move(g));
   }
   return out;
@@ -45,16 +40,9 @@ bool InFold(int frame, int block_frames, int fold) {
   return (frame / block_frames) % 2 == fold;
 }
 
-double ParseValue(const std::string& text, const std::string& flag, const std::string& whole) {
-  errno = 0;
-  char* end = nullptr;
-  const std::string t = Trim(text);
-  const double v = std::strtod(t.c_str(), &end);
-  if (t.empty() || end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v)) {
-    throw Error(fmt::format("{} \"{}\": \"{}\" is not a number (expected A:B:STEP or t1,t2,...)",
-                            flag, whole, text));
-  }
-  return v;
+// One number of the list; io's parser gives the message.
+double ParseValue(const std::string& item, const std::string& flag, const std::string& whole) {
+  return ParseNumber(Trim(item), fmt::format("{} \"{}\"", flag, whole), "threshold");
 }
 
 }  // namespace
@@ -65,12 +53,12 @@ std::vector<ScoreSweepRow> SweepScoreThreshold(const EvaluationOptions& options,
                                                const std::vector<double>& thresholds) {
   std::vector<ScoreSweepRow> rows;
   for (double t : thresholds) {
-    // The evaluated range does not depend on the threshold: take it from a
-    // first evaluation, then count the detections kept inside it.
-    long long kept = 0;
-    const std::vector<FrameDetections> above = AtLeast(detections, t, &kept, 0, -1);
+    const std::vector<FrameDetections> above = AtLeast(detections, t);
     const SequenceEvaluation e = EvaluateSequence(options, gt, above);
-    AtLeast(detections, t, &kept, e.first_frame, e.last_frame);
+    long long kept = 0;  // scored detections: those inside the evaluated range
+    for (const FrameDetections& f : above) {
+      if (f.frame >= e.first_frame && f.frame <= e.last_frame) kept += f.detections.size();
+    }
     ScoreSweepRow row;
     row.threshold = t;
     row.result = e.result;
