@@ -173,6 +173,7 @@ void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOption
     means.Add("corner_resp", r.corners.response_ms);
     means.Add("corner_select", r.corners.select_ms);
     means.Add("subpix", r.corners.subpix_ms);
+    means.Add("dense_pass", r.dense_ms);
     means.Add("vectors+clusters", tm.vectors_ms + tm.cluster_ms);
     means.Add("TOTAL", tm.total_ms);
     vectors += static_cast<int>(out.vectors.size());

@@ -5,14 +5,14 @@
 // recall by speed band on `urban` and `parked` (1280x720, 150 frames, so the
 // test stays under ~60 s in Release; the issue asks for 400 frames:
 // ScoreSimulation in motion_acceptance.h scores any length).
-// Asserted: no frame unregistered, the figures are finite and in range, the
-// issue's registration and spurious-cluster targets (corner error median
-// < 0.05 px, p99 < 0.3 px, < 0.2 spurious clusters per frame), which the
-// defaults meet on both presets (measured on these 150 frames: urban 0.041 /
-// 0.23 px, 0.07 per frame; parked 0.033 / 0.09 px, 0.09 per frame), the
-// recall target (>= 0.97) on urban (measured 0.990), and on parked, which
-// misses it at 400 frames (0.947), a regression bound a margin below the
-// measured 0.969. Each target is printed as "met" / "NOT met".
+// Asserted: no frame unregistered, the figures are finite and in range, and
+// the issue's targets (corner error median < 0.05 px, p99 < 0.3 px, < 0.2
+// spurious clusters per frame, recall >= 0.97), which the defaults meet on
+// both presets (measured on these 150 frames with the dense corner pass:
+// urban corner error 0.028 / 0.13 px, recall 0.998, 0.04 spurious per
+// frame; parked 0.021 / 0.10 px, 0.990, 0.07; without
+// it parked gave 0.969, and 0.947 at 400 frames). Each target is printed as
+// "met" / "NOT met".
 #include "aerostack/motion/motion_acceptance.h"
 
 #include <gtest/gtest.h>
@@ -27,8 +27,7 @@ using testing::ScoreSimulation;
 
 constexpr int kFrames = 150;
 
-// The issue's targets (recall only on urban; a regression bound on parked,
-// see the header comment).
+// The issue's targets.
 struct Bounds {
   double min_recall10;
   double max_spurious_per_frame;
@@ -71,7 +70,7 @@ TEST(MotionAcceptanceTest, Urban) {
 TEST(MotionAcceptanceTest, Parked) {
   const MotionScore s = ScoreSimulation(Preset("parked"), RegistrationOptions{}, MotionOptions{});
   s.Print("parked 1280x720");
-  Check(s, {0.95, 0.2, 0.05, 0.3});
+  Check(s, {0.97, 0.2, 0.05, 0.3});
 }
 
 }  // namespace

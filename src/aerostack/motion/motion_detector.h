@@ -77,6 +77,8 @@ class MotionDetector {
 
   MotionOptions options_;
   TrackManager tracks_;
+  bool dense_hints_enabled_;  // registration.DenseMinDistance() > 0
+  std::vector<cv::Point2f> hint_points_;
   double min_speed_px_, max_speed_px_;
   double cluster_distance_px_, cluster_length_px_, cluster_velocity_px_;
   double roi_extend_length_px_, roi_extend_width_px_;

@@ -29,6 +29,10 @@ void MotionOptions::DescribeFields(OptionSet* set) {
            "single-linkage velocity-difference threshold, km/h", Range{0.0, 1000.0});
   set->Add("min_cluster_members", &min_cluster_members, "motion vectors a cluster needs",
            Range{1, 1e6});
+  set->Add("dense_hint_max_vectors", &dense_hint_max_vectors,
+           "vectors of linkage components of at most this size get denser corners next frame "
+           "(0 = all; needs registration.dense_min_distance_px != 0)",
+           Range{0, 1e6});
   set->Add("box_padding_px", &box_padding_px, "padding of the cluster box, px", Range{0.0, 1000.0});
   set->Add("roi_extend_length_m", &roi_extend_length_m,
            "motion ROI extension forward and backward along the motion, m", Range{0.0, 1000.0});

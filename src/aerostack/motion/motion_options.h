@@ -73,6 +73,11 @@ struct MotionOptions {
   // Clusters need at least this many vectors (METHOD.md 3; the paper needs
   // 2 for the stack alignment, masters have 3..50).
   int min_cluster_members = 3;
+  // With registration's dense corner pass on: the motion vectors of linkage
+  // components of at most this many vectors are the hints for denser corners
+  // in the next frame (0 = all vectors) [GUESS, measured: on simulated parked
+  // 8 / 12 / all give motion recall 0.969 / 0.972 / 0.979].
+  int dense_hint_max_vectors = 0;
   // Padding of the cluster's axis-aligned box, px (METHOD.md 3) [GUESS].
   double box_padding_px = 2.0;
   // Motion ROI: the cluster's oriented box extended by this much forward and

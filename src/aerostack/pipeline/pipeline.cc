@@ -80,6 +80,13 @@ PipelineConfig Resolve(PipelineConfig c) {
   c.segmentation.gsd_m_per_px = gsd;
   c.detector.gsd_m_per_px = gsd;
   c.stacking.gsd_m_per_px = gsd;
+  // Denser corners near moving objects help the classifier, which rejects
+  // the extra candidate blobs they let through, but not the model-free
+  // segmentation, which keeps them (README: motion detection).
+  if (c.registration.dense_min_distance_px < 0 &&
+      c.pipeline.method == DetectionMethod::kSegmentation) {
+    c.registration.dense_min_distance_px = 0;
+  }
   switch (c.pipeline.stacking) {
     case StackingMode::kAccumulation: c.stacking.arrangement = StackArrangement::kAccumulation; break;
     case StackingMode::kMean: c.stacking.arrangement = StackArrangement::kCircularMean; break;

@@ -93,5 +93,18 @@ TEST(Pipeline, EveryMethodRunsOnUrban) {
   }
 }
 
+// The dense corner pass (registration.dense_min_distance_px = -1) stays on
+// for the detector and goes off for the segmentation, unless set.
+TEST(Pipeline, DenseCornersFollowTheMethodUnlessSet) {
+  PipelineConfig config;
+  config.pipeline.method = DetectionMethod::kDetector;
+  EXPECT_EQ(Pipeline(config).config().registration.DenseMinDistance(),
+            config.registration.min_distance_px - 1);
+  config.pipeline.method = DetectionMethod::kSegmentation;
+  EXPECT_EQ(Pipeline(config).config().registration.DenseMinDistance(), 0);
+  config.registration.dense_min_distance_px = 2;
+  EXPECT_EQ(Pipeline(config).config().registration.DenseMinDistance(), 2);
+}
+
 }  // namespace
 }  // namespace aerostack

@@ -26,14 +26,24 @@ void CornerDetector::Resize(cv::Size size) {
   // Stripes of about 32 pixel rows: enough work per task, scratch in cache.
   cell_rows_per_stripe_ = std::max(1, 32 / cell_);
   stripes_ = (cells_y_ + cell_rows_per_stripe_ - 1) / cell_rows_per_stripe_;
+  // Buffers only grow, so that crops of changing size (DetectIn) allocate
+  // nothing once the largest has been seen. None needs clearing: each pass
+  // writes what it reads, and accepted_in_cell_ is all -1 between calls.
   const size_t cells = static_cast<size_t>(cells_x_) * cells_y_;
-  cell_response_.assign(cells, 0.f);
-  response_.create(size, CV_32F);
-  accepted_in_cell_.assign(cells, -1);
-  track_cell_start_.assign(cells + 1, 0);
-  stripe_max_.assign(stripes_, 0.f);
+  cell_response_.resize(cells);
+  if (response_store_.rows < size.height || response_store_.cols < size.width) {
+    response_store_.create(std::max(response_store_.rows, size.height),
+                           std::max(response_store_.cols, size.width), CV_32F);
+  }
+  response_ = response_store_(cv::Rect(0, 0, size.width, size.height));
+  accepted_in_cell_.resize(cells, -1);
+  track_cell_start_.resize(cells + 1);
+  stripe_max_.resize(stripes_);
   const size_t n = static_cast<size_t>(std::max(0, size.width - 2 * options_.border_px));
-  scratch_.assign(stripes_, std::vector<float>(12 * n + 8, 0.f));
+  if (scratch_.size() < static_cast<size_t>(stripes_)) scratch_.resize(stripes_);
+  for (int i = 0; i < stripes_; ++i) {
+    if (scratch_[i].size() < 12 * n + 8) scratch_[i].resize(12 * n + 8);
+  }
 }
 
 void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
@@ -158,6 +168,10 @@ cv::Point CornerDetector::CellArgMax(int cell) const {
 }
 
 void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
+  if (stripes_ == 1) {  // a small crop: no task overhead
+    ProcessStripe(gray, 0);
+    return;
+  }
   cv::parallel_for_(
       cv::Range(0, stripes_),
       [&](const cv::Range& r) {
@@ -168,8 +182,18 @@ void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
 
 void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>& existing,
                             int max_new, std::vector<cv::Point2f>* corners, bool refine) {
-  AEROSTACK_CHECK(gray.type() == CV_8UC1 && corners != nullptr);
+  DetectIn(gray, cv::Rect(0, 0, gray.cols, gray.rows), 0.f, existing, max_new, corners, refine);
+}
+
+void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_response,
+                              const std::vector<cv::Point2f>& existing, int max_new,
+                              std::vector<cv::Point2f>* corners, bool refine) {
+  AEROSTACK_CHECK(full.type() == CV_8UC1 && corners != nullptr);
   timings_ = {};
+  roi &= cv::Rect(0, 0, full.cols, full.rows);
+  const cv::Mat gray = full(roi);
+  const cv::Point2f origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
+  threshold_ = 0.f;
   if (max_new <= 0 || gray.cols <= 2 * options_.border_px || gray.rows <= 2 * options_.border_px) {
     return;
   }
@@ -180,8 +204,10 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
   watch.Restart();
 
   const float global_max = *std::max_element(stripe_max_.begin(), stripe_max_.end());
+  threshold_ = min_response > 0.f ? min_response
+                                  : static_cast<float>(options_.quality_level) * global_max;
   if (!(global_max > 0.f)) return;
-  const float threshold = static_cast<float>(options_.quality_level) * global_max;
+  const float threshold = threshold_;
 
   // Bucket the live tracks by cell (counting sort).
   const int cells = cells_x_ * cells_y_;
@@ -190,8 +216,16 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
     if (!(x >= 0.f && y >= 0.f && x < size_.width && y < size_.height)) return -1;
     return (static_cast<int>(y) / cell_) * cells_x_ + static_cast<int>(x) / cell_;
   };
+  // Live tracks up to min_distance_px outside a crop still block its edge
+  // cells: they go to the nearest cell, whose neighbours are searched.
+  const float md = static_cast<float>(options_.min_distance_px);
+  auto track_cell_of = [&](cv::Point2f p) -> int {
+    p -= origin;
+    if (!(p.x > -md && p.y > -md && p.x < size_.width + md && p.y < size_.height + md)) return -1;
+    return cell_of(std::clamp(p.x, 0.f, size_.width - 1.f), std::clamp(p.y, 0.f, size_.height - 1.f));
+  };
   for (const auto& p : existing) {
-    const int c = cell_of(p.x, p.y);
+    const int c = track_cell_of(p);
     if (c >= 0) ++track_cell_start_[c + 1];
   }
   for (int c = 0; c < cells; ++c) track_cell_start_[c + 1] += track_cell_start_[c];
@@ -200,7 +234,7 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
     std::vector<int32_t>& fill = accepted_in_cell_;  // reused as a cursor, reset below
     for (int c = 0; c < cells; ++c) fill[c] = track_cell_start_[c];
     for (size_t i = 0; i < existing.size(); ++i) {
-      const int c = cell_of(existing[i].x, existing[i].y);
+      const int c = track_cell_of(existing[i]);
       if (c >= 0) track_order_[fill[c]++] = static_cast<int32_t>(i);
     }
     std::fill(fill.begin(), fill.end(), -1);
@@ -213,7 +247,6 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
   auto stronger = [](const Candidate& a, const Candidate& b) {
     return a.response > b.response || (a.response == b.response && a.cell < b.cell);
   };
-  const float md = static_cast<float>(options_.min_distance_px);
   const float md2 = md * md;
   fresh_.clear();
   size_t begin = 0;
@@ -238,7 +271,7 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
         for (int nx = std::max(0, cx - 1); free && nx <= std::min(cells_x_ - 1, cx + 1); ++nx) {
           const int nc = ny * cells_x_ + nx;
           for (int t = track_cell_start_[nc]; t < track_cell_start_[nc + 1]; ++t) {
-            const cv::Point2f& q = existing[track_order_[t]];
+            const cv::Point2f q = existing[track_order_[t]] - origin;
             if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) {
               free = false;
               break;
@@ -257,23 +290,26 @@ void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>&
     }
     begin = end;
   }
-  for (const auto& p : fresh_) accepted_in_cell_[cell_of(p.x, p.y)] = -1;
+  for (auto& p : fresh_) {
+    accepted_in_cell_[cell_of(p.x, p.y)] = -1;
+    p += origin;
+  }
   timings_.select_ms = watch.ElapsedMs();
   watch.Restart();
 
   // cornerSubPix needs an image of at least 2 * half window + 5 px a side;
   // corners of a smaller one stay at their pixels.
   const int hw = options_.subpix_half_window;
-  if (!refine || gray.cols < 2 * hw + 5 || gray.rows < 2 * hw + 5) {
+  if (!refine || full.cols < 2 * hw + 5 || full.rows < 2 * hw + 5) {
     corners->insert(corners->end(), fresh_.begin(), fresh_.end());
     return;
   }
   if (!fresh_.empty()) {
-    cv::cornerSubPix(gray, fresh_, cv::Size(hw, hw), cv::Size(-1, -1),
+    cv::cornerSubPix(full, fresh_, cv::Size(hw, hw), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                       options_.subpix_iterations, options_.subpix_epsilon));
-    const float max_x = static_cast<float>(size_.width - 1);
-    const float max_y = static_cast<float>(size_.height - 1);
+    const float max_x = static_cast<float>(full.cols - 1);
+    const float max_y = static_cast<float>(full.rows - 1);
     for (auto& p : fresh_) {
       if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
       corners->emplace_back(std::clamp(p.x, 0.f, max_x), std::clamp(p.y, 0.f, max_y));

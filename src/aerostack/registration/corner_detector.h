@@ -43,6 +43,18 @@ class CornerDetector {
   // refine = false the integer pixel positions are appended instead.
   void Detect(const cv::Mat& gray, const std::vector<cv::Point2f>& existing, int max_new,
               std::vector<cv::Point2f>* corners, bool refine = true);
+  // The same within `roi` of `gray` (clipped to it): the response is
+  // computed on the crop only (identical to the whole image's inside it, as
+  // border_px keeps the gradients off the crop's edge), `existing` and the
+  // corners are in `gray`'s coordinates and refined on all of `gray`.
+  // min_response > 0 replaces quality_level * the crop's maximum response, so
+  // that a crop can use the threshold of an earlier whole-image Detect.
+  void DetectIn(const cv::Mat& gray, cv::Rect roi, float min_response,
+                const std::vector<cv::Point2f>& existing, int max_new,
+                std::vector<cv::Point2f>* corners, bool refine = true);
+
+  // Response threshold the last Detect / DetectIn used (0 before any).
+  float threshold() const { return threshold_; }
 
   const CornerTimings& timings() const { return timings_; }
 
@@ -63,8 +75,9 @@ class CornerDetector {
   int cells_x_ = 0, cells_y_ = 0;
   int cell_rows_per_stripe_ = 8;
   int stripes_ = 0;
-  // Response (0 = no corner) and per cell its maximum.
-  cv::Mat response_;
+  // Response (0 = no corner; a view of response_store_) and per cell its
+  // maximum.
+  cv::Mat response_store_, response_;
   std::vector<float> cell_response_;
   std::vector<float> stripe_max_;
   // Per stripe scratch: 3 ring rows of horizontally summed tensor entries,
@@ -75,6 +88,7 @@ class CornerDetector {
   std::vector<int32_t> accepted_in_cell_;
   std::vector<Candidate> candidates_;
   std::vector<cv::Point2f> fresh_;
+  float threshold_ = 0.f;
   CornerTimings timings_;
 };
 

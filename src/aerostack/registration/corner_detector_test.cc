@@ -129,6 +129,57 @@ TEST(CornerDetectorTest, SubpixelCornersOfBlurredSquares) {
   EXPECT_GE(matched, 12);
 }
 
+// A crop's response is the whole image's inside it, so detecting in a crop
+// gives the corners of a copy of the crop at the same absolute threshold,
+// shifted by the crop's origin; live tracks just outside the crop still keep
+// corners away (brute force over all pairs).
+TEST(CornerDetectorTest, DetectInACropMatchesACopyOfTheCrop) {
+  RegistrationOptions options;
+  const cv::Mat gray = Texture({320, 240}, 11);
+  CornerDetector whole(options);
+  std::vector<cv::Point2f> ignored;
+  whole.Detect(gray, {}, 10, &ignored, /*refine=*/false);
+  const float threshold = whole.threshold();
+  ASSERT_GT(threshold, 0.f);
+
+  const cv::Rect roi(50, 40, 101, 70);
+  const std::vector<cv::Point2f> existing = {
+      {48.5f, 60.f}, {152.f, 80.5f}, {100.f, 38.f}, {90.f, 75.f}, {300.f, 200.f}};
+  CornerDetector crop_detector(options);
+  std::vector<cv::Point2f> in_crop;
+  crop_detector.DetectIn(gray, roi, threshold, existing, 1000, &in_crop, /*refine=*/false);
+  ASSERT_GT(in_crop.size(), 50u);
+  EXPECT_EQ(crop_detector.threshold(), threshold);
+
+  const cv::Mat copy = gray(roi).clone();
+  const cv::Point2f origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
+  std::vector<cv::Point2f> existing_in_copy;
+  for (const auto& e : existing) existing_in_copy.push_back(e - origin);
+  CornerDetector copy_detector(options);
+  std::vector<cv::Point2f> in_copy;
+  copy_detector.DetectIn(copy, cv::Rect(0, 0, copy.cols, copy.rows), threshold, existing_in_copy,
+                         1000, &in_copy, /*refine=*/false);
+  ASSERT_EQ(in_crop.size(), in_copy.size());
+  for (size_t i = 0; i < in_crop.size(); ++i) EXPECT_EQ(in_crop[i], in_copy[i] + origin) << i;
+
+  cv::Mat response, roundness;
+  OracleResponse(gray, options.harris_k, &response, &roundness);
+  const int b = options.border_px;
+  for (const cv::Point2f& p : in_crop) {
+    EXPECT_GE(p.x, roi.x + b);
+    EXPECT_LT(p.x, roi.x + roi.width - b);
+    EXPECT_GE(p.y, roi.y + b);
+    EXPECT_LT(p.y, roi.y + roi.height - b);
+    EXPECT_GE(response.at<double>(p), threshold * (1 - 1e-5));
+    for (const auto& e : existing) EXPECT_GE(cv::norm(e - p), options.min_distance_px) << p;
+  }
+  // An empty crop, or one outside the image, gives nothing.
+  std::vector<cv::Point2f> none;
+  crop_detector.DetectIn(gray, cv::Rect(400, 10, 50, 50), threshold, {}, 100, &none);
+  crop_detector.DetectIn(gray, cv::Rect(10, 10, 0, 50), threshold, {}, 100, &none);
+  EXPECT_TRUE(none.empty());
+}
+
 TEST(CornerDetectorTest, FlatImageAndTinyImageGiveNoCorners) {
   RegistrationOptions options;
   CornerDetector detector(options);

@@ -27,7 +27,9 @@ bool FromString(std::string_view text, HomographyMethod* m) {
 
 void RegistrationOptions::DescribeFields(OptionSet* set) {
   set->Add("max_features", &max_features,
-           "live feature tracks per frame; new corners only fill up to this count", Range{10, 1e6});
+           "live feature tracks per frame from the regular corner detection; new corners only "
+           "fill up to this count",
+           Range{10, 1e6});
   set->Add("min_distance_px", &min_distance_px,
            "minimum distance between corners and from live tracks, px", Range{1, 100});
   set->Add("harris_k", &harris_k, "Harris k in det M - k (tr M)^2", Range{0.0, 0.25});
@@ -37,6 +39,17 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
            "Förstner roundness 4 det M / (tr M)^2 a corner needs (0 = off)", Range{0.0, 1.0});
   set->Add("border_px", &border_px, "no corners closer than this to the image border, px",
            Range{2, 1000});
+  set->Add("dense_min_distance_px", &dense_min_distance_px,
+           "minimum corner distance near the hinted moving features, px (0 = off, "
+           "-1 = min_distance_px - 1, off for pipeline.method = segmentation)",
+           Range{-1, 100});
+  set->Add("dense_tile_px", &dense_tile_px,
+           "side of the square tiles the dense corner pass runs on, px", Range{4, 256});
+  set->Add("dense_max_features", &dense_max_features,
+           "live tracks from the dense corner pass, on top of max_features", Range{0, 1e6});
+  set->Add("dense_margin_px", &dense_margin_px,
+           "padding around each hinted moving feature where dense_min_distance_px applies, px",
+           Range{0, 1000});
   set->Add("subpix_half_window", &subpix_half_window, "cornerSubPix half window, px (2 -> 5x5)",
            Range{1, 20});
   set->Add("subpix_iterations", &subpix_iterations, "cornerSubPix iterations", Range{1, 1000});
@@ -89,6 +102,8 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
 void RegistrationOptions::Check() const {
   CheckFields(*this);
   CheckOption(lk_window % 2 == 1, kSection, "lk_window", lk_window, "must be odd");
+  CheckOption(DenseMinDistance() <= min_distance_px, kSection, "dense_min_distance_px",
+              dense_min_distance_px, "must not exceed registration.min_distance_px");
   CheckOption(subpix_half_window < border_px, kSection, "subpix_half_window", subpix_half_window,
               "must be smaller than registration.border_px");
 }

@@ -26,7 +26,7 @@ struct RegistrationOptions {
 
   // --- Corners (METHOD.md 2.1) ---
   // Number of live feature tracks kept per frame; new corners are detected
-  // only to fill up to this count. The paper tracks ~20,000 at full
+  // only to fill up to this count (the dense pass below has its own). The paper tracks ~20,000 at full
   // resolution. 6,000 is a [GUESS] trade-off: KLT time grows linearly with
   // the count (bench/motion_bench.cc prints the per-step times). With the
   // candidate backward check the stage measured 24.5 ms per 1920x1080 frame
@@ -59,6 +59,31 @@ struct RegistrationOptions {
   // 0.945; 6 -> 3: 0.984 -> 0.987 / 0.940 -> 0.947 / 0.969 -> 0.981 with
   // spurious clusters 0.08 -> 0.07 / 0.08 -> 0.07 / 0.03 -> 0.03 per frame.
   int border_px = 3;
+  // Denser corners near moving features: around the points given by
+  // TrackManager::SetDenseHints (the motion stage passes its motion
+  // vectors), mapped into the next frame and padded by dense_margin_px, new
+  // corners need only dense_min_distance_px to each other and to live tracks
+  // (0 = off, -1 = min_distance_px - 1; the pipeline turns it off for the
+  // segmentation method). A slow car next to parked ones keeps tracks of the
+  // ground and of its neighbours that its edges drag along; with
+  // min_distance_px they keep new corners off the car. Tracks started this
+  // way stay out of the homography fit: near a moving object they are
+  // dragged by fractions of a pixel. [GUESS, measured in README: motion
+  // detection: simulated parked recall 0.947 -> 0.977]
+  int dense_min_distance_px = -1;
+  // The pass runs on the square tiles of this side that come within
+  // dense_margin_px of a mapped hint [GUESS: 8 and 4; 16 and 10 gave parked
+  // recall 0.979 with 6 % more tracks].
+  int dense_tile_px = 8;
+  // Tracks from the dense pass are counted apart: max_features regular
+  // tracks plus up to this many dense-born ones, so that the pass still runs
+  // when the regular tracks fill max_features (1920x1080) [GUESS].
+  int dense_max_features = 2000;
+  int dense_margin_px = 4;
+  // dense_min_distance_px with -1 resolved.
+  int DenseMinDistance() const {
+    return dense_min_distance_px < 0 ? min_distance_px - 1 : dense_min_distance_px;
+  }
   // cornerSubPix half window (2 -> 5x5), iterations and epsilon (METHOD.md).
   int subpix_half_window = 2;
   int subpix_iterations = 20;

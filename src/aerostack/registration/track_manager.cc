@@ -14,14 +14,27 @@ void ApplyThreadSetting(int threads) {
   if (threads > 0 && cv::getNumThreads() != threads) cv::setNumThreads(threads);
 }
 
+namespace {
+
+RegistrationOptions DenseOptions(RegistrationOptions options) {
+  if (options.DenseMinDistance() > 0) options.min_distance_px = options.DenseMinDistance();
+  return options;
+}
+
+}  // namespace
+
 TrackManager::TrackManager(const RegistrationOptions& options)
-    : options_(options), hist_len_(options.history_frames), corners_(options) {
+    : options_(options),
+      hist_len_(options.history_frames),
+      corners_(options),
+      dense_corners_(DenseOptions(options)) {
   options_.Check();
   chain_.assign(hist_len_, Homography::eye());
 }
 
 void TrackManager::DropAllTracks() {
   ids_.clear();
+  dense_born_.clear();
   lengths_.clear();
   history_.clear();
   inlier_.clear();
@@ -33,13 +46,125 @@ void TrackManager::DropAllTracks() {
 
 void TrackManager::Reset() {
   DropAllTracks();
+  dense_hints_.clear();
   has_prev_ = false;
 }
 
-void TrackManager::StartTracks(const cv::Mat& gray) {
+void TrackManager::SetDenseHints(const std::vector<cv::Point2f>& points) {
+  if (options_.DenseMinDistance() > 0) dense_hints_ = points;
+}
+
+void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& result) {
+  Stopwatch watch;
+  const int budget = options_.dense_max_features - dense_live_;
+  if (options_.DenseMinDistance() <= 0 || dense_hints_.empty() || budget <= 0 ||
+      !result.registered || !(corners_.threshold() > 0.f)) {
+    dense_hints_.clear();
+    return;
+  }
+  // Mark the tiles within the margin of a hint, then detect in each
+  // horizontal run of marked tiles, padded by the border the response needs.
+  const int tile = options_.dense_tile_px;
+  const int tiles_x = (gray.cols + tile - 1) / tile;
+  const int tiles_y = (gray.rows + tile - 1) / tile;
+  dense_tiles_.assign(static_cast<size_t>(tiles_x) * tiles_y, 0);
+  const double margin = options_.dense_margin_px;
+  for (const auto& p : dense_hints_) {
+    const cv::Point2d q = Apply(result.H_curr_from_prev, cv::Point2d(p));
+    if (!(q.x + margin >= 0 && q.y + margin >= 0 && q.x - margin < gray.cols &&
+          q.y - margin < gray.rows)) {
+      continue;  // also NaN
+    }
+    const int x0 = std::max(0, static_cast<int>(std::floor((q.x - margin) / tile)));
+    const int x1 = std::min(tiles_x - 1, static_cast<int>(std::floor((q.x + margin) / tile)));
+    const int y0 = std::max(0, static_cast<int>(std::floor((q.y - margin) / tile)));
+    const int y1 = std::min(tiles_y - 1, static_cast<int>(std::floor((q.y + margin) / tile)));
+    for (int ty = y0; ty <= y1; ++ty)
+      std::fill_n(dense_tiles_.begin() + static_cast<size_t>(ty) * tiles_x + x0, x1 - x0 + 1, 1);
+  }
+  dense_hints_.clear();
+  // Only live tracks and new corners within reach of a marked tile can block
+  // a dense corner; keep those, so that each crop scans few.
+  const int pad = options_.border_px;
+  const int reach = (pad + options_.DenseMinDistance() + tile - 1) / tile;
+  auto near_marked = [&](const cv::Point2f& p) {
+    if (!(p.x >= 0.f && p.y >= 0.f && p.x < gray.cols && p.y < gray.rows)) return false;
+    const int tx = static_cast<int>(p.x) / tile, ty = static_cast<int>(p.y) / tile;
+    for (int y = std::max(0, ty - reach); y <= std::min(tiles_y - 1, ty + reach); ++y)
+      for (int x = std::max(0, tx - reach); x <= std::min(tiles_x - 1, tx + reach); ++x)
+        if (dense_tiles_[static_cast<size_t>(y) * tiles_x + x]) return true;
+    return false;
+  };
+  blockers_.clear();
+  for (const auto& p : curr_)
+    if (near_marked(p)) blockers_.push_back(p);
+  for (const auto& p : fresh_)
+    if (near_marked(p)) blockers_.push_back(p);
+  const size_t first_dense = fresh_.size();
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    const uint8_t* row = dense_tiles_.data() + static_cast<size_t>(ty) * tiles_x;
+    for (int tx = 0; tx < tiles_x;) {
+      if (!row[tx]) {
+        ++tx;
+        continue;
+      }
+      const int run_begin = tx;
+      while (tx < tiles_x && row[tx]) ++tx;
+      const int left = static_cast<int>(fresh_.size() - first_dense);
+      if (left >= budget) break;
+      const size_t before = fresh_.size();
+      const cv::Rect crop(run_begin * tile - pad, ty * tile - pad,
+                          (tx - run_begin) * tile + 2 * pad, tile + 2 * pad);
+      dense_corners_.DetectIn(gray, crop, corners_.threshold(), blockers_, budget - left, &fresh_);
+      blockers_.insert(blockers_.end(), fresh_.begin() + before, fresh_.end());
+    }
+  }
+  timings_.dense_detected = static_cast<int>(fresh_.size() - first_dense);
+  timings_.dense_ms = watch.ElapsedMs();
+}
+
+HomographyEstimate TrackManager::FitHomography() {
+  if (options_.DenseMinDistance() <= 0) {
+    return EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
+  }
+  // Tracks from the dense pass crowd the edges of moving objects, whose KLT
+  // windows drag them along by a fraction of a pixel: they would pull the
+  // fit. The homography comes from the other tracks; a dense track is an
+  // inlier if it lies within ransac_threshold_px of the fit.
+  fit_prev_.clear();
+  fit_curr_.clear();
+  const int m = static_cast<int>(good_index_.size());
+  for (int j = 0; j < m; ++j) {
+    if (dense_born_[good_index_[j]]) continue;
+    fit_prev_.push_back(good_prev_[j]);
+    fit_curr_.push_back(good_curr_[j]);
+  }
+  HomographyEstimate est = EstimateHomography(options_, fit_prev_, fit_curr_, size_, &fit_inlier_);
+  good_inlier_.assign(m, 0);
+  const double t2 = options_.ransac_threshold_px * options_.ransac_threshold_px;
+  for (int j = 0, f = 0; j < m; ++j) {
+    if (!dense_born_[good_index_[j]]) {
+      good_inlier_[j] = f < static_cast<int>(fit_inlier_.size()) && fit_inlier_[f];
+      ++f;
+    } else if (est.success) {
+      const cv::Point2d d = cv::Point2d(good_curr_[j]) -
+                            Apply(est.H_curr_from_prev, cv::Point2d(good_prev_[j]));
+      good_inlier_[j] = d.x * d.x + d.y * d.y <= t2;
+    }
+  }
+  return est;
+}
+
+void TrackManager::StartTracks(const cv::Mat& gray, const RegistrationResult& result) {
   fresh_.clear();
-  corners_.Detect(gray, curr_, options_.max_features - size(), &fresh_);
-  for (const auto& p : fresh_) {
+  dense_live_ = static_cast<int>(std::count(dense_born_.begin(), dense_born_.end(), 1));
+  corners_.Detect(gray, curr_, options_.max_features - (size() - dense_live_), &fresh_);
+  timings_.corners = corners_.timings();
+  const size_t regular = fresh_.size();
+  DetectDense(gray, result);
+  for (size_t k = 0; k < fresh_.size(); ++k) {
+    const cv::Point2f& p = fresh_[k];
+    dense_born_.push_back(k >= regular);
     ids_.push_back(next_id_++);
     lengths_.push_back(0);
     history_.resize(history_.size() + hist_len_, p);
@@ -114,7 +239,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
         good_prev_.push_back(prev_pts_[i]);
         good_curr_.push_back(p);
       }
-      est = EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
+      est = FitHomography();
       timings_.homography_ms += watch.ElapsedMs();
       if (est.success || levels >= options_.lk_levels) break;
       levels = options_.lk_levels;
@@ -196,7 +321,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     // bent the fit, so refit without them [GUESS: EgTest01 frame 1316 needs it].
     if (est.success && dropped_inliers * 100 > est.inliers) {
       watch.Restart();
-      est = EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
+      est = FitHomography();
       timings_.homography_ms += watch.ElapsedMs();
     }
 
@@ -210,6 +335,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       const int m = result.tracked;
       const int slot = Slot(frame_count_);
       ids_next_.resize(m);
+      dense_born_next_.resize(m);
       lengths_next_.resize(m);
       history_next_.resize(static_cast<size_t>(m) * hist_len_);
       inlier_.resize(m);
@@ -217,6 +343,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       for (int j = 0; j < m; ++j) {
         const int i = good_index_[j];
         ids_next_[j] = ids_[i];
+        dense_born_next_[j] = dense_born_[i];
         lengths_next_[j] = lengths_[i] + 1;
         std::copy_n(history_.begin() + static_cast<size_t>(i) * hist_len_, hist_len_,
                     history_next_.begin() + static_cast<size_t>(j) * hist_len_);
@@ -225,6 +352,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
         curr_[j] = good_curr_[j];
       }
       ids_.swap(ids_next_);
+      dense_born_.swap(dense_born_next_);
       lengths_.swap(lengths_next_);
       history_.swap(history_next_);
       chain_depth_ = std::min(chain_depth_ + 1, hist_len_ - 1);
@@ -245,10 +373,9 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
 
   watch.Restart();
   const int before = size();
-  StartTracks(gray);
+  StartTracks(gray, result);
   result.detected = size() - before;
   timings_.detect_ms = watch.ElapsedMs();
-  timings_.corners = corners_.timings();
 
   std::swap(pyr_prev_, pyr_curr_);
   has_prev_ = true;

@@ -11,7 +11,10 @@
 // least fb_candidate_residual_px, or not an inlier) plus every k-th other
 // track (fb_check_subsample = k), which saves most of the backward pass;
 // failing tracks are dropped. New corners are then detected only where no
-// live track is (corner_detector.h), up to max_features tracks in all.
+// live track is (corner_detector.h), up to max_features tracks; near the
+// hints of SetDenseHints (moving features of the previous frame) they may be
+// closer (dense_min_distance_px), up to dense_max_features more tracks.
+// Tracks from that dense pass are not used for the homography.
 //
 // If a frame cannot be registered, all tracks are dropped and restarted from
 // corners of that frame, so the next frame can register again; chained
@@ -41,6 +44,8 @@ struct RegistrationTimings {
   double homography_ms = 0;
   double detect_ms = 0;  // corners.response_ms + select_ms + subpix_ms
   CornerTimings corners;
+  double dense_ms = 0;    // of detect_ms: the dense pass around the hints
+  int dense_detected = 0; // corners it added
   double bookkeeping_ms = 0;
   double total_ms = 0;
   int backward_checked = 0;  // tracks given the backward KLT check
@@ -69,6 +74,11 @@ class TrackManager {
   RegistrationResult Process(const cv::Mat& gray);
   // Drops all tracks and the previous frame.
   void Reset();
+  // Points of the frame just processed (the motion stage's motion vectors)
+  // around which the next frame detects corners at DenseMinDistance();
+  // they are mapped into it by its homography. Dropped if it does not
+  // register, and ignored when the dense pass is off.
+  void SetDenseHints(const std::vector<cv::Point2f>& points);
 
   int size() const { return static_cast<int>(ids_.size()); }
   int64_t id(int i) const { return ids_[i]; }
@@ -79,6 +89,8 @@ class TrackManager {
     return history_[static_cast<size_t>(i) * hist_len_ + Slot(frame_count_ - 1 - frames_back)];
   }
   const std::vector<cv::Point2f>& positions() const { return curr_; }
+  // True if track i was started by the dense pass around the hints.
+  bool dense_born(int i) const { return dense_born_[i] != 0; }
   // Homography inlier in the current frame (false for new tracks).
   bool inlier(int i) const { return inlier_[i] != 0; }
   // Chained homography x_t = H * x_{t-k}, 0 <= k <= chain_depth().
@@ -90,11 +102,17 @@ class TrackManager {
  private:
   int Slot(long long frame) const { return static_cast<int>(frame % hist_len_); }
   void DropAllTracks();
-  void StartTracks(const cv::Mat& gray);
+  void StartTracks(const cv::Mat& gray, const RegistrationResult& result);
+  // The homography from the good_* correspondences, without the dense-born
+  // tracks if there are any; fills good_inlier_ for all of them.
+  HomographyEstimate FitHomography();
+  // Corners at DenseMinDistance() in the tiles around the dense hints.
+  void DetectDense(const cv::Mat& gray, const RegistrationResult& result);
 
   RegistrationOptions options_;
   int hist_len_;  // positions kept per track
   CornerDetector corners_;
+  CornerDetector dense_corners_;  // min_distance_px = DenseMinDistance()
   cv::Size size_;
   long long frame_count_ = 0;  // frames consumed since construction
   int frame_index_ = -1;
@@ -106,6 +124,8 @@ class TrackManager {
   std::vector<cv::Mat> pyr_prev_, pyr_curr_;
   // Track state (structure of arrays, index = track).
   std::vector<int64_t> ids_;
+  std::vector<uint8_t> dense_born_;  // 1: started by the dense pass
+  int dense_live_ = 0;               // of them, counted before detecting
   std::vector<int> lengths_;
   std::vector<cv::Point2f> history_;  // hist_len_ entries per track
   std::vector<uchar> inlier_;
@@ -116,9 +136,14 @@ class TrackManager {
   std::vector<cv::Point2f> check_prev_, check_curr_;
   std::vector<int> good_index_;
   std::vector<int64_t> ids_next_;
+  std::vector<uint8_t> dense_born_next_;
+  std::vector<cv::Point2f> fit_prev_, fit_curr_;
+  std::vector<uchar> fit_inlier_;
   std::vector<int> lengths_next_;
   std::vector<cv::Point2f> history_next_;
   std::vector<cv::Point2f> fresh_;
+  std::vector<cv::Point2f> dense_hints_, blockers_;
+  std::vector<uint8_t> dense_tiles_;
   std::vector<Homography> chain_;
   int chain_depth_ = 0;
   RegistrationTimings timings_;

@@ -187,8 +187,75 @@ TEST(TrackManagerTest, FlatFramesResetAndSizeChanges) {
   EXPECT_THROW(tracks.Process(cv::Mat(10, 10, CV_32F)), InternalError);
 }
 
+// Around a hint (mapped into the next frame), new corners may come as close
+// as dense_min_distance_px; elsewhere they keep min_distance_px (up to the
+// subpixel refinement's shift, hence the slack). Dense-born tracks stay out
+// of the homography fit, which stays as accurate.
+TEST(TrackManagerTest, DenseHintsAllowCloserCornersOnlyNearThem) {
+  const SyntheticScene scene = StaticScene();
+  RegistrationOptions options;
+  options.max_features = 4000;
+  options.min_distance_px = 6;
+  options.dense_min_distance_px = 2;
+  options.dense_margin_px = 10;
+  options.dense_tile_px = 16;
+  options.dense_max_features = 150;
+  TrackManager tracks(options);
+  const std::vector<cv::Point2f> hints = {{200.f, 150.f}, {350.5f, 260.f}};
+  // Tile rounding of the margin box, plus the crop's border.
+  const double reach = options.dense_margin_px + options.dense_tile_px + options.border_px;
+  const double slack = 1.5;
+  int dense_corners = 0, close_near = 0, close_far = 0, most_dense = 0;
+  std::vector<double> errors;
+  for (int t = 0; t < 20; ++t) {
+    const auto frame = scene.Render(t);
+    const RegistrationResult r = tracks.Process(frame.image);
+    if (t > 0) {
+      ASSERT_TRUE(r.registered) << r.failure;
+      errors.push_back(CornerError(r.H_curr_from_prev, frame.H_curr_from_prev, frame.image.size()));
+    }
+    int dense_live = 0;
+    for (int i = 0; i < tracks.size(); ++i) dense_live += tracks.dense_born(i);
+    EXPECT_LE(dense_live, options.dense_max_features);
+    EXPECT_LE(tracks.size() - dense_live, options.max_features);
+    most_dense = std::max(most_dense, dense_live);
+    if (t >= 1) {
+      dense_corners += tracks.timings().dense_detected;
+      std::vector<cv::Point2d> mapped;
+      for (const auto& h : hints) mapped.push_back(Apply(r.H_curr_from_prev, cv::Point2d(h)));
+      auto near_hint = [&](cv::Point2f p) {
+        for (const auto& m : mapped)
+          if (std::abs(p.x - m.x) <= reach && std::abs(p.y - m.y) <= reach) return true;
+        return false;
+      };
+      for (int i = 0; i < tracks.size(); ++i) {
+        if (tracks.length(i) != 0) continue;  // only this frame's corners
+        for (int j = 0; j < tracks.size(); ++j) {
+          if (j == i) continue;
+          const double d = cv::norm(tracks.position(i) - tracks.position(j));
+          if (d >= options.min_distance_px - slack) continue;
+          ++(near_hint(tracks.position(i)) ? close_near : close_far);
+        }
+      }
+    } else {
+      EXPECT_EQ(tracks.timings().dense_detected, 0);  // no hints yet
+    }
+    tracks.SetDenseHints(hints);
+  }
+  EXPECT_GT(dense_corners, 20);
+  EXPECT_EQ(most_dense, options.dense_max_features);  // the cap is reached
+  EXPECT_GT(close_near, 20);
+  EXPECT_LE(close_far * 20, close_near);
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.05);
+  EXPECT_LT(errors.back(), 0.2);
+}
+
 TEST(TrackManagerTest, OptionsAreChecked) {
   RegistrationOptions options;
+  options.dense_min_distance_px = options.min_distance_px + 1;
+  EXPECT_THROW(TrackManager{options}, Error);
+  options = {};
   options.lk_window = 10;
   EXPECT_THROW(TrackManager{options}, Error);
   options = {};
