@@ -51,9 +51,7 @@ const RegistrationOptions& Checked(const RegistrationOptions& registration,
 
 MotionDetector::MotionDetector(const RegistrationOptions& registration, const MotionOptions& motion,
                                double gsd_m_per_px, double fps)
-    : options_(motion),
-      tracks_(Checked(registration, motion, gsd_m_per_px, fps)),
-      dense_hints_enabled_(registration.DenseMinDistance() > 0) {
+    : options_(motion), tracks_(Checked(registration, motion, gsd_m_per_px, fps)) {
   const double kmh_to_px = 1.0 / 3.6 / fps / gsd_m_per_px;
   min_speed_px_ = motion.min_speed_kmh * kmh_to_px;
   max_speed_px_ = motion.max_speed_kmh * kmh_to_px;
@@ -130,7 +128,7 @@ void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
   timings_.vectors_ms = watch.ElapsedMs();
   watch.Restart();
   BuildClusters(gray.size(), out);
-  if (dense_hints_enabled_) {
+  if (tracks_.dense_pass()) {
     // Objects with few vectors get denser corners in the next frame.
     hint_points_.clear();
     const int n = static_cast<int>(out->vectors.size());

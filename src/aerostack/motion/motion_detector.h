@@ -77,7 +77,6 @@ class MotionDetector {
 
   MotionOptions options_;
   TrackManager tracks_;
-  bool dense_hints_enabled_;  // registration.DenseMinDistance() > 0
   std::vector<cv::Point2f> hint_points_;
   double min_speed_px_, max_speed_px_;
   double cluster_distance_px_, cluster_length_px_, cluster_velocity_px_;

@@ -51,13 +51,13 @@ void TrackManager::Reset() {
 }
 
 void TrackManager::SetDenseHints(const std::vector<cv::Point2f>& points) {
-  if (options_.DenseMinDistance() > 0) dense_hints_ = points;
+  if (dense_pass()) dense_hints_ = points;
 }
 
-void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& result) {
+void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& result,
+                               int budget) {
   Stopwatch watch;
-  const int budget = options_.dense_max_features - dense_live_;
-  if (options_.DenseMinDistance() <= 0 || dense_hints_.empty() || budget <= 0 ||
+  if (!dense_pass() || dense_hints_.empty() || budget <= 0 ||
       !result.registered || !(corners_.threshold() > 0.f)) {
     dense_hints_.clear();
     return;
@@ -124,9 +124,9 @@ void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& re
 }
 
 HomographyEstimate TrackManager::FitHomography() {
-  if (options_.DenseMinDistance() <= 0) {
-    return EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
-  }
+  const bool any_dense = std::any_of(good_index_.begin(), good_index_.end(),
+                                     [&](int i) { return dense_born_[i] != 0; });
+  if (!any_dense) return EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
   // Tracks from the dense pass crowd the edges of moving objects, whose KLT
   // windows drag them along by a fraction of a pixel: they would pull the
   // fit. The homography comes from the other tracks; a dense track is an
@@ -157,11 +157,12 @@ HomographyEstimate TrackManager::FitHomography() {
 
 void TrackManager::StartTracks(const cv::Mat& gray, const RegistrationResult& result) {
   fresh_.clear();
-  dense_live_ = static_cast<int>(std::count(dense_born_.begin(), dense_born_.end(), 1));
-  corners_.Detect(gray, curr_, options_.max_features - (size() - dense_live_), &fresh_);
+  // Regular and dense-born tracks have budgets of their own.
+  const int dense_live = static_cast<int>(std::count(dense_born_.begin(), dense_born_.end(), 1));
+  corners_.Detect(gray, curr_, options_.max_features - (size() - dense_live), &fresh_);
   timings_.corners = corners_.timings();
   const size_t regular = fresh_.size();
-  DetectDense(gray, result);
+  DetectDense(gray, result, options_.dense_max_features - dense_live);
   for (size_t k = 0; k < fresh_.size(); ++k) {
     const cv::Point2f& p = fresh_[k];
     dense_born_.push_back(k >= regular);

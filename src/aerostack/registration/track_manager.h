@@ -79,6 +79,8 @@ class TrackManager {
   // they are mapped into it by its homography. Dropped if it does not
   // register, and ignored when the dense pass is off.
   void SetDenseHints(const std::vector<cv::Point2f>& points);
+  // True if the dense corner pass is on (DenseMinDistance() > 0).
+  bool dense_pass() const { return options_.DenseMinDistance() > 0; }
 
   int size() const { return static_cast<int>(ids_.size()); }
   int64_t id(int i) const { return ids_[i]; }
@@ -106,8 +108,9 @@ class TrackManager {
   // The homography from the good_* correspondences, without the dense-born
   // tracks if there are any; fills good_inlier_ for all of them.
   HomographyEstimate FitHomography();
-  // Corners at DenseMinDistance() in the tiles around the dense hints.
-  void DetectDense(const cv::Mat& gray, const RegistrationResult& result);
+  // Up to `budget` corners at DenseMinDistance() in the tiles around the
+  // dense hints, appended to fresh_.
+  void DetectDense(const cv::Mat& gray, const RegistrationResult& result, int budget);
 
   RegistrationOptions options_;
   int hist_len_;  // positions kept per track
@@ -125,7 +128,6 @@ class TrackManager {
   // Track state (structure of arrays, index = track).
   std::vector<int64_t> ids_;
   std::vector<uint8_t> dense_born_;  // 1: started by the dense pass
-  int dense_live_ = 0;               // of them, counted before detecting
   std::vector<int> lengths_;
   std::vector<cv::Point2f> history_;  // hist_len_ entries per track
   std::vector<uchar> inlier_;
