@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -41,6 +42,28 @@ cv::Mat DrawGroundTruth(const SimulatedFrame& frame) {
   return out;
 }
 
+namespace {
+
+// Deletes the frames NNNNNN.png numbered `first` and up that an earlier, longer
+// sequence left in `frames_dir`, so the folder reads as the sequence just
+// written. Other files are left alone.
+void RemoveFramesFrom(const std::filesystem::path& frames_dir, int first) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(frames_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() != 10 || name.compare(6, 4, ".png") != 0 ||
+        !std::all_of(name.begin(), name.begin() + 6, [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    if (std::stoi(name.substr(0, 6)) < first) continue;
+    fs::remove(e.path(), ec);
+    if (ec) throw Error(fmt::format("cannot remove stale frame {}: {}", e.path().string(), ec.message()));
+  }
+  if (ec) throw Error(fmt::format("cannot list {}: {}", frames_dir.string(), ec.message()));
+}
+
+}  // namespace
+
 SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const std::string& out_dir,
                                        const SimulationWriteOptions& write_options) {
   namespace fs = std::filesystem;
@@ -60,10 +83,16 @@ SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const s
     fs::create_directories(frames_dir, ec);
     if (ec) throw Error(fmt::format("cannot create {}: {}", frames_dir.string(), ec.message()));
   }
+  // scene.toml is the folder's seal: it goes first and comes back last, with
+  // the frame count that was written, so a folder whose writing was killed
+  // or failed never passes for a complete sequence of these options (the
+  // experiment runner reuses a folder whose scene.toml matches).
+  const fs::path scene_path = dir / "scene.toml";
+  fs::remove(scene_path, ec);
+  if (ec) throw Error(fmt::format("cannot replace {}: {}", scene_path.string(), ec.message()));
   AtomicOutputFile gt_moving((dir / "gt_moving.txt").string());
   AtomicOutputFile gt_static((dir / "gt_static.txt").string());
   AtomicOutputFile homographies((dir / "homographies.txt").string());
-  WriteFileAtomically((dir / "scene.toml").string(), FormatSimulationConfig(options));
 
   cv::VideoWriter video;
   if (!write_options.video_path.empty()) {
@@ -121,6 +150,10 @@ SimulationWriteSummary WriteSimulation(const SimulationOptions& options, const s
   gt_moving.Commit();
   gt_static.Commit();
   homographies.Commit();
+  if (write_options.write_frames) RemoveFramesFrom(frames_dir, summary.frames);
+  SimulationOptions written = options;
+  written.frames = summary.frames;
+  WriteFileAtomically(scene_path.string(), FormatSimulationConfig(written));
   summary.seconds = watch.ElapsedMs() / 1000.0;
   return summary;
 }

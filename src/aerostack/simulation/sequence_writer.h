@@ -9,7 +9,11 @@
 //                              reproduces the run
 //
 // Frames are 0-based. Text files appear atomically (util/atomic_file.h); a run
-// stopped by SIGINT/SIGTERM commits the frames it finished.
+// stopped by SIGINT/SIGTERM commits the frames it finished. scene.toml is
+// removed first and written last, with the number of frames actually written,
+// so a folder whose writing failed or was killed has none, and one that was
+// stopped early does not claim the full length. Frames NNNNNN.png that an
+// earlier, longer sequence left in DIR/frames/ are deleted.
 #pragma once
 
 #include <opencv2/core/mat.hpp>

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/core.hpp>
 
@@ -109,6 +110,62 @@ TEST(SequenceWriterTest, BadOptionsFailBeforeWriting) {
   const std::string dir = testing::MakeTempDir() + "/out";
   EXPECT_THROW(WriteSimulation(o, dir), Error);
   EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+// Rewriting a folder with a shorter sequence leaves only the new frames, and
+// its scene.toml describes them.
+TEST(SequenceWriterTest, RewriteWithFewerFramesRemovesTheStaleOnes) {
+  namespace fs = std::filesystem;
+  SimulationOptions o;
+  o.preset = "calm";
+  o.width = 160;
+  o.height = 120;
+  o.frames = 5;
+  SimulationWriteOptions w;
+  w.progress = false;
+  const std::string dir = testing::MakeTempDir();
+  WriteSimulation(o, dir, w);
+  const fs::path other = fs::path(dir) / "frames" / "notes.txt";
+  std::FILE* f = std::fopen(other.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fclose(f);
+  o.frames = 2;
+  o.seed = 7;
+  WriteSimulation(o, dir, w);
+  auto source = FrameSource::Open(dir);
+  cv::Mat read;
+  int n = 0;
+  while (source->Read(&read)) ++n;
+  EXPECT_EQ(n, 2);
+  EXPECT_TRUE(fs::exists(other));  // not a frame of ours
+  SimulationOptions restored;
+  OptionSet set(SimulationOptions::kSection);
+  restored.DescribeFields(&set);
+  ApplyConfigFile(dir + "/scene.toml", {&set});
+  EXPECT_EQ(FormatSimulationConfig(restored), FormatSimulationConfig(o));
+}
+
+// A write that fails part-way leaves no scene.toml: the folder of an earlier,
+// complete sequence must not pass for the new one (the experiment runner
+// reuses a folder whose scene.toml matches the options).
+TEST(SequenceWriterTest, FailedRewriteLeavesNoSceneFile) {
+  namespace fs = std::filesystem;
+  SimulationOptions o;
+  o.preset = "calm";
+  o.width = 160;
+  o.height = 120;
+  o.frames = 4;
+  SimulationWriteOptions w;
+  w.progress = false;
+  const std::string dir = testing::MakeTempDir();
+  WriteSimulation(o, dir, w);
+  ASSERT_TRUE(fs::exists(fs::path(dir) / "scene.toml"));
+  // Frame 2 cannot be written where a folder of that name stands.
+  fs::remove(fs::path(dir) / "frames" / "000002.png");
+  fs::create_directory(fs::path(dir) / "frames" / "000002.png");
+  o.seed = 9;
+  EXPECT_THROW(WriteSimulation(o, dir, w), Error);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "scene.toml"));
 }
 
 }  // namespace
