@@ -108,6 +108,9 @@ void SimulationOptions::DescribeFields(OptionSet* set) {
            "roadside trees per 100 m of road side; negative = preset value", Range{-1, 12.5});
   set->Add("speed_limit_kmh", &speed_limit_kmh,
            "desired speeds are drawn in [0.6, 1.1] x this, capped at 60 km/h", Range{5, 60});
+  set->Add("overtake_relative_kmh", &overtake_relative_kmh,
+           "overtake: the partner's desired speed is this (+- 2) km/h below the overtaker's",
+           Range{2, 60});
   set->Add("block_size_m", &block_size_m, "road grid spacing in m", Range{60, 500});
   set->Add("light_cycle_s", &light_cycle_s, "traffic light period in s (half per direction)",
            Range{10, 300});

@@ -115,6 +115,9 @@ struct SimulationOptions {
   double speed_limit_kmh = 50;       // desired speeds are drawn in [0.6, 1.1] x this (max 60)
   double block_size_m = 130;         // road grid spacing; a guess giving 2-3 roads per view
   double light_cycle_s = 40;         // traffic light period (half per direction); guess
+  // overtake: the slower partner's desired speed is the faster's minus this
+  // +- 2 km/h (issue 3: ~10 km/h relative speed).
+  double overtake_relative_kmh = 10;
 
   // Camera platform.
   double platform_speed_mps = 20;   // UAV ground speed (issue 3: ~20 m/s)

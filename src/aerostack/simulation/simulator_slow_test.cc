@@ -112,12 +112,13 @@ TEST(SimulatorSlowTest, TurningPresetTurnsAndOvertakeDoesNot) {
   EXPECT_EQ(TurnedVehicles(RunClean("overtake", 250)), 0);
 }
 
-// Moving pairs side by side: centres less than a car length apart along the
-// travel direction, one lane (~3.5 m) across, speeds 5-15 km/h apart.
-TEST(SimulatorSlowTest, OvertakePresetHasSideBySidePairs) {
+// Moving pairs side by side in the frames: centres less than a car length
+// apart along the travel direction, one lane (~3.5 m) across, speeds
+// [dv_min, dv_max] km/h apart.
+int SideBySidePairs(const std::vector<SimulatedFrame>& frames, double dv_min, double dv_max) {
   const double gsd = SimulationOptions().gsd_m_per_px;
   int pairs = 0;
-  for (const auto& f : RunClean("overtake", 60)) {
+  for (const auto& f : frames) {
     for (size_t i = 0; i < f.objects.size(); ++i)
       for (size_t j = i + 1; j < f.objects.size(); ++j) {
         const auto& a = f.objects[i];
@@ -130,10 +131,37 @@ TEST(SimulatorSlowTest, OvertakePresetHasSideBySidePairs) {
         const double across =
             std::abs(-d.x * std::sin(a.heading_rad) + d.y * std::cos(a.heading_rad));
         const double dv = std::abs(a.speed_kmh - b.speed_kmh);
-        pairs += along < 4.5 && across > 2.5 && across < 4.5 && dv > 5 && dv < 15;
+        pairs += along < 4.5 && across > 2.5 && across < 4.5 && dv >= dv_min && dv <= dv_max;
       }
   }
-  EXPECT_GE(pairs, 10);
+  return pairs;
+}
+
+TEST(SimulatorSlowTest, OvertakePresetHasSideBySidePairs) {
+  EXPECT_GE(SideBySidePairs(RunClean("overtake", 60), 5, 15), 10);
+}
+
+// simulation.overtake_relative_kmh sets the pairs' speed gap: at 30 km/h the
+// side-by-side pairs are 25-35 km/h apart, and none is at the default 5-15.
+TEST(SimulatorSlowTest, OvertakeRelativeSpeedFollowsTheOption) {
+  SimulationOptions o;
+  o.preset = "overtake";
+  o.frames = 60;
+  o.jpeg_quality = 0;
+  o.overtake_relative_kmh = 30;
+  Simulator sim(o);
+  std::vector<SimulatedFrame> frames;
+  SimulatedFrame f;
+  while (sim.Next(&f)) {
+    f.image.release();
+    frames.push_back(f);
+  }
+  const int fast = SideBySidePairs(frames, 25, 35);
+  const int slow = SideBySidePairs(frames, 5, 15);
+  std::printf("side-by-side pairs at 30 km/h: %d 25-35 km/h apart, %d 5-15 km/h apart\n", fast,
+              slow);
+  EXPECT_GE(fast, 10);
+  EXPECT_LT(slow, fast / 4);
 }
 
 // Moving vehicles pass within 1.5 m of parked ones.

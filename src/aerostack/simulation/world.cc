@@ -119,6 +119,7 @@ SceneParams ResolveScene(const SimulationOptions& options) {
   if (options.two_wheeler_fraction >= 0) p.two_wheeler_fraction = options.two_wheeler_fraction;
   if (options.parked_per_100m >= 0) p.parked_per_100m = options.parked_per_100m;
   if (options.trees_per_100m >= 0) p.trees_per_100m = options.trees_per_100m;
+  p.overtake_relative_kmh = options.overtake_relative_kmh;
   return p;
 }
 
@@ -610,12 +611,15 @@ void World::PlaceTraffic(Rng* rng) {
       v.id = static_cast<int>(vehicles_.size()) + 1;
       vehicles_.push_back(v);
       if (scene_.overtaking_pairs) {
-        // Partner on the outer lane, ~10 km/h slower, side by side.
+        // Partner on the outer lane, overtake_relative_kmh (+- 2) slower,
+        // side by side.
         Vehicle w = v;
         w.look = RandomLook(rng, false, false);
         w.lane = roads_[lane.road].lanes[(lane.dir.x + lane.dir.y > 0 ? 0 : 2) + 1];
         w.s = s + rng->Uniform(-3, 3);
-        w.desired_speed = std::max(3.0, v.desired_speed - rng->Uniform(8, 12) / 3.6);
+        const double gap_kmh = scene_.overtake_relative_kmh;
+        w.desired_speed =
+            std::max(3.0, v.desired_speed - rng->Uniform(gap_kmh - 2, gap_kmh + 2) / 3.6);
         w.speed = std::min(v.speed, w.desired_speed);
         PlaceOnLane(&w);
         w.id = static_cast<int>(vehicles_.size()) + 1;

@@ -57,6 +57,7 @@ struct SceneParams {
   double meadow_contrast = 9;
   double shrubs_per_100m2 = 1.0;
   bool overtaking_pairs = false;
+  double overtake_relative_kmh = 10;  // centre of the pair's desired speed gap
   double parked_touching_fraction = 0.25;
   double ground_noise = 6;  // grey levels of fine ground texture
 };
