@@ -5,8 +5,9 @@
 // accumulation image, the circular mean and the circular median (with the
 // widest vectors the CPU runs); the same median with 16-byte vectors only,
 // the 8-pass bitwise median and the naive std::nth_element median are
-// measured in the same run on the same scene for the ratio. The paper reports 48 ms
-// (accumulation) to 850 ms (median) per frame for ~20 stacks.
+// measured in the same run on the same scene for the ratio, and the median
+// with streak removal (stacking/streak_filter.h) for its cost. The paper
+// reports 48 ms (accumulation) to 850 ms (median) per frame for ~20 stacks.
 //
 // Scene: a 1280 x 720 textured background (static camera), N textured
 // vehicles driving in different directions at 0.5-1.0 px/frame, 15 motion
@@ -42,6 +43,7 @@
 #include <vector>
 
 #include "aerostack/stacking/stack_manager.h"
+#include "aerostack/stacking/streak_filter.h"
 #include "aerostack/stacking/temporal_median.h"
 #include "aerostack/util/timer.h"
 
@@ -157,6 +159,7 @@ struct Scene {
 struct Result {
   double pose_ms = 0, association_ms = 0, layer_ms = 0, stacked_ms = 0, total_ms = 0;
   double patches_per_frame = 0;
+  double streak_ms = 0;       // streak removal over the whole stacked patches
   double variance_ratio = 0;  // background variance stacked / single layer
   std::vector<cv::Mat> last_stacked;
 };
@@ -179,7 +182,7 @@ double BackgroundVariance(const cv::Mat& img) {
 }
 
 Result Run(const Scene& scene, StackingOptions options, MedianKernel kernel, int warmup, int frames,
-           unsigned seed) {
+           unsigned seed, int streak_radius_px) {
   StackManager manager(options);
   std::mt19937 rng(seed);
   cv::Mat frame;
@@ -196,6 +199,15 @@ Result Run(const Scene& scene, StackingOptions options, MedianKernel kernel, int
     for (size_t c = 0; c < motion.clusters.size(); ++c) {
       manager.SuitablePatches(motion, static_cast<int>(c), &patches);
       used += static_cast<int>(patches.size());
+      if (streak_radius_px > 0) {
+        CpuStopwatch streak_watch;
+        for (SearchPatch& p : patches) {
+          cv::Mat flat;
+          RemoveStreaks(p.image, p.valid, streak_radius_px, &flat);
+          p.image = flat;
+        }
+        if (t > warmup) r.streak_ms += streak_watch.ElapsedMs();
+      }
       if (t == warmup + frames) {
         for (const SearchPatch& p : patches) r.last_stacked.push_back(p.image);
       }
@@ -226,7 +238,7 @@ Result Run(const Scene& scene, StackingOptions options, MedianKernel kernel, int
     }
   }
   for (double* x : {&r.pose_ms, &r.association_ms, &r.layer_ms, &r.stacked_ms, &r.total_ms,
-                    &r.patches_per_frame}) {
+                    &r.patches_per_frame, &r.streak_ms}) {
     *x /= std::max(1, frames);
   }
   double ratio = 0;
@@ -279,6 +291,7 @@ int Main(int argc, char** argv) {
     StackArrangement arrangement;
     MedianKernel kernel;
     int frames;
+    int streak_radius_px = 0;  // streak removal on the whole stacked patches (0 = off)
   };
   // Every row ends on the same frame, so the final stacks hold the same layers.
   naive_frames = std::min(naive_frames, frames);
@@ -287,6 +300,8 @@ int Main(int argc, char** argv) {
       {"mean (circular)", StackArrangement::kCircularMean, MedianKernel::kAuto, frames},
       {std::string("median (circular, ") + ToString(BestSimdWidth()) + ")",
        StackArrangement::kCircularMedian, MedianKernel::kAuto, frames},
+      {"median + streak removal", StackArrangement::kCircularMedian, MedianKernel::kAuto, frames,
+       40},
       {"median, 16-byte vectors", StackArrangement::kCircularMedian, MedianKernel::kAutoBaseline,
        frames},
       {"median, 8-pass bitwise", StackArrangement::kCircularMedian, MedianKernel::kBitwise, frames},
@@ -296,8 +311,8 @@ int Main(int argc, char** argv) {
   std::vector<Result> results;
   for (const Row& row : rows) {
     options.arrangement = row.arrangement;
-    results.push_back(
-        Run(scene, options, row.kernel, warmup + frames - row.frames, row.frames, seed));
+    results.push_back(Run(scene, options, row.kernel, warmup + frames - row.frames, row.frames, seed,
+                          row.streak_radius_px));
     const Result& r = results.back();
     std::printf("%-26s %8.3f %8.3f %8.3f %9.3f %8.3f %8.1f %10.3f\n", row.name.c_str(), r.pose_ms,
                 r.association_ms, r.layer_ms, r.stacked_ms, r.total_ms, r.patches_per_frame,
@@ -307,9 +322,10 @@ int Main(int argc, char** argv) {
   // Exactness: the production median against nth_element on the same final
   // stacks (same scene, same seeds, so the same layers).
   const Result& fast = results[2];
-  const Result& baseline = results[3];
-  const Result& bitwise = results[4];
-  const Result& naive = results[5];
+  const Result& streaks = results[3];
+  const Result& baseline = results[4];
+  const Result& bitwise = results[5];
+  const Result& naive = results[6];
   double fast_vs_bitwise = 0;
   for (size_t i = 0; i < std::min(fast.last_stacked.size(), bitwise.last_stacked.size()); ++i) {
     fast_vs_bitwise += cv::norm(fast.last_stacked[i], bitwise.last_stacked[i], cv::NORM_L1);
@@ -321,6 +337,10 @@ int Main(int argc, char** argv) {
       naive.stacked_ms / std::max(1e-9, baseline.stacked_ms),
       naive.stacked_ms / std::max(1e-9, bitwise.stacked_ms));
   std::printf("median total per frame: %.3f ms (target <= 3 ms; paper 850 ms)\n", fast.total_ms);
+  std::printf(
+      "streak removal (radius 40 px = 12 m at 0.3 m/px) over the whole stacked patches: %.3f ms "
+      "per frame (the pipeline filters only the searched ROI part)\n",
+      streaks.streak_ms);
   std::printf("sum |one-pass - 8-pass| over the final stacked images: %.0f (must be 0)\n",
               fast_vs_bitwise);
   double naive_vs_fast = 0, baseline_vs_fast = 0;

@@ -6,6 +6,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "aerostack/detection/roi_patch.h"
+#include "aerostack/stacking/streak_filter.h"
 #include "aerostack/util/options.h"
 
 namespace aerostack {
@@ -87,6 +88,14 @@ PipelineConfig Resolve(PipelineConfig c) {
       c.pipeline.method == DetectionMethod::kSegmentation) {
     c.registration.dense_min_distance_px = 0;
   }
+  // Streak removal flattens what stacking leaves of the background, so the
+  // segmentation's quantile threshold takes the vehicle; the classifier,
+  // trained on unfiltered images, gains on some presets and loses on others
+  // (README: image stacking).
+  if (c.stacking.streak_radius_m < 0) {
+    c.stacking.streak_radius_m =
+        c.pipeline.method == DetectionMethod::kSegmentation ? kSegmentationStreakRadiusM : 0;
+  }
   switch (c.pipeline.stacking) {
     case StackingMode::kAccumulation: c.stacking.arrangement = StackArrangement::kAccumulation; break;
     case StackingMode::kMean: c.stacking.arrangement = StackArrangement::kCircularMean; break;
@@ -101,19 +110,33 @@ PipelineConfig Resolve(PipelineConfig c) {
 // stack area: the segmentation quantile assumes the object fills ~q of the
 // searched pixels). Crops `patch` to the axis-aligned hull of `roi` in patch
 // coordinates (criterion 2 keeps it inside) and shifts image_from_patch.
-void CropStackToRoi(const OrientedBox& roi, SearchPatch* patch) {
-  const Affine2 patch_from_image = Invert(patch->image_from_patch);
+// The part of a stacked patch that detection searches: the motion ROI's
+// extent (stack_search = roi) or the whole stack.
+cv::Rect SearchRegion(const OrientedBox& roi, StackSearch search, const SearchPatch& patch) {
+  const cv::Rect whole(0, 0, patch.image.cols, patch.image.rows);
+  if (search == StackSearch::kStack) return whole;
+  const Affine2 patch_from_image = Invert(patch.image_from_patch);
   std::vector<cv::Point2d> corners;
   for (const cv::Point2d& c : roi.Corners()) corners.push_back(Apply(patch_from_image, c));
-  const Box hull = Intersect(BoundingBox(corners),
-                             Box{0, 0, double(patch->image.cols), double(patch->image.rows)});
+  const Box hull = Intersect(BoundingBox(corners), Box{0, 0, double(whole.width), double(whole.height)});
   const int x0 = static_cast<int>(std::floor(hull.x)), y0 = static_cast<int>(std::floor(hull.y));
   const int x1 = static_cast<int>(std::ceil(hull.right())), y1 = static_cast<int>(std::ceil(hull.bottom()));
-  if (x1 - x0 < 2 || y1 - y0 < 2) return;
-  const cv::Rect r(x0, y0, x1 - x0, y1 - y0);
-  patch->image = patch->image(r);
-  if (!patch->valid.empty()) patch->valid = patch->valid(r);
-  const cv::Point2d t = Apply(patch->image_from_patch, cv::Point2d(x0, y0));
+  if (x1 - x0 < 2 || y1 - y0 < 2) return whole;
+  return cv::Rect(x0, y0, x1 - x0, y1 - y0);
+}
+
+// Crops a stacked patch to `region`, with streak removal (stacking.
+// streak_radius_m) over the whole stack's columns when radius_px > 0.
+void CropStack(const cv::Rect& region, int radius_px, SearchPatch* patch) {
+  if (radius_px > 0) {
+    cv::Mat flat;
+    RemoveStreaks(patch->image, patch->valid, radius_px, region, &flat);
+    patch->image = std::move(flat);
+  } else {
+    patch->image = patch->image(region);
+  }
+  if (!patch->valid.empty()) patch->valid = patch->valid(region);
+  const cv::Point2d t = Apply(patch->image_from_patch, cv::Point2d(region.x, region.y));
   patch->image_from_patch(0, 2) = t.x;
   patch->image_from_patch(1, 2) = t.y;
 }
@@ -227,7 +250,8 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
     cluster_stacks_.clear();
     if (stacks_) stacks_->SuitablePatches(motion, c, &cluster_stacks_);
     for (auto& sp : cluster_stacks_) {
-      if (config_.pipeline.stack_search == StackSearch::kRoi) CropStackToRoi(motion.clusters[c].roi, &sp);
+      CropStack(SearchRegion(motion.clusters[c].roi, config_.pipeline.stack_search, sp),
+                config_.stacking.StreakRadiusPx(), &sp);
       stack_patches_.push_back(std::move(sp));
     }
     if (cluster_stacks_.empty()) {

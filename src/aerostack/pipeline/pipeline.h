@@ -84,6 +84,10 @@ struct PipelineOptions {
   void Check() const;
 };
 
+// stacking.streak_radius_m for the segmentation when left to the pipeline
+// [GUESS, measured: README, image stacking]: longer than a 12 m bus.
+inline constexpr double kSegmentationStreakRadiusM = 12.0;
+
 // Every option of the pipeline's stages.
 struct PipelineConfig {
   PipelineOptions pipeline;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "aerostack/evaluation/sequence_evaluation.h"
 #include "aerostack/simulation/simulator.h"
 
@@ -104,6 +106,19 @@ TEST(Pipeline, DenseCornersFollowTheMethodUnlessSet) {
   EXPECT_EQ(Pipeline(config).config().registration.DenseMinDistance(), 0);
   config.registration.dense_min_distance_px = 2;
   EXPECT_EQ(Pipeline(config).config().registration.DenseMinDistance(), 2);
+}
+
+// Streak removal in stacks (stacking.streak_radius_m = -1) is on for the
+// segmentation and off for the detector, unless set.
+TEST(Pipeline, StreakRemovalFollowsTheMethodUnlessSet) {
+  PipelineConfig config;
+  config.pipeline.method = DetectionMethod::kSegmentation;
+  EXPECT_EQ(Pipeline(config).config().stacking.StreakRadiusPx(),
+            std::lround(kSegmentationStreakRadiusM / config.pipeline.gsd_m_per_px));
+  config.pipeline.method = DetectionMethod::kDetector;
+  EXPECT_EQ(Pipeline(config).config().stacking.StreakRadiusPx(), 0);
+  config.stacking.streak_radius_m = 6;
+  EXPECT_EQ(Pipeline(config).config().stacking.StreakRadiusPx(), 20);
 }
 
 }  // namespace

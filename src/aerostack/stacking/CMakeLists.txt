@@ -1,5 +1,5 @@
 aerostack_add_library(NAME stacking
-  SOURCES temporal_median.cc image_stack.cc stack_manager.cc
+  SOURCES temporal_median.cc image_stack.cc streak_filter.cc stack_manager.cc
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc)
 
 aerostack_add_test(NAME stacking/temporal_median_test SOURCES temporal_median_test.cc
@@ -10,3 +10,5 @@ aerostack_add_test(NAME stacking/stack_manager_test SOURCES stack_manager_test.c
   DEPS aerostack_stacking)
 aerostack_add_test(NAME stacking/stack_simulation_test SOURCES stack_simulation_test.cc
   DEPS aerostack_stacking aerostack_simulation)
+aerostack_add_test(NAME stacking/streak_filter_test SOURCES streak_filter_test.cc
+  DEPS aerostack_stacking)

@@ -59,6 +59,11 @@ int StackingOptions::AreaWidthPx() const {
   return std::max(1, static_cast<int>(std::lround(px)));
 }
 
+int StackingOptions::StreakRadiusPx() const {
+  return streak_radius_m > 0 ? std::max(1, static_cast<int>(std::lround(streak_radius_m / gsd_m_per_px)))
+                             : 0;
+}
+
 int StackingOptions::AreaLengthPx() const {
   const double px = area_length_m > 0 ? area_length_m / gsd_m_per_px : area_length_px;
   return std::max(1, static_cast<int>(std::lround(px)));
@@ -71,6 +76,10 @@ void StackingOptions::DescribeFields(OptionSet* set) {
                 StackArrangement::kCircularMedian});
   set->AddEnum("init", &init, "master initialisation: by final detections or by k-means",
                {StackInit::kDetections, StackInit::kKMeans});
+  set->Add("streak_radius_m", &streak_radius_m,
+           "stacked patches minus their running median along the motion over +- this many m, "
+           "longer than any vehicle (0 = off, -1 = on for segmentation only)",
+           Range{-1, 1000});
   set->Add("height", &height, "H: circular buffer size, layers", Range{1, 255});
   set->Add("h_min", &h_min, "H_min: a stack must exceed this height to be used, layers",
            Range{0, 1e9});

@@ -123,6 +123,14 @@ struct StackingOptions {
   // [GUESS: the busiest simulated scenes have ~20 masters at a time].
   int preallocated_stacks = 24;
 
+  // Streak removal (streak_filter.h) [GUESS, not in the paper]: the pipeline
+  // searches a stacked patch minus its running median along the motion over
+  // +- this many metres. It must exceed the longest vehicle, or a bus is
+  // flattened into two ends. 0 = off; negative = the pipeline's choice by
+  // method (pipeline.h). SuitablePatches() returns the stacked image as is.
+  double streak_radius_m = -1;
+  int StreakRadiusPx() const;  // 0 = off
+
   // Pose update: related vector directions from the master's median velocity
   // (true, [PAPER hint]) or each vector's own direction_rad.
   bool use_master_direction = true;
