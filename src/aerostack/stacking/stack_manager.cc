@@ -100,6 +100,10 @@ void StackingOptions::DescribeFields(OptionSet* set) {
            "motion vectors needed to start a master", Range{1, 1000});
   set->Add("max_vectors_per_master", &max_vectors_per_master,
            "most motion vectors related to one master", Range{1, 10000});
+  set->Add("init_max_master_share", &init_max_master_share,
+           "a detection starts no master when it holds more than this share of one master's "
+           "motion vectors (1 = off)",
+           Range{0.0, 1.0});
   set->Add("max_masters", &max_masters, "most masters (and stacks) at a time", Range{1, 10000});
   set->Add("preallocated_stacks", &preallocated_stacks,
            "stacks allocated before the first frame (freed stacks are kept up to max(8, this))",
@@ -261,6 +265,7 @@ struct StackManager::Impl {
 
   // Scratch kept across frames.
   std::vector<double> xs, ys, as, scratch;
+  std::vector<int> share_count;
   std::vector<cv::Point2d> suggested;
   std::vector<int> related, order;
   struct Candidate {
@@ -360,6 +365,23 @@ struct StackManager::Impl {
     const int m = static_cast<int>(infos.size()) - 1;
     for (int i : members) LinkTo(m, motion.vectors[i]);
     return m;
+  }
+
+  // Whether the vectors `members` include more than init_max_master_share
+  // of some master's related vectors.
+  bool HoldsMostOfAMaster(const MotionFrame& motion, const std::vector<int>& members) {
+    share_count.assign(infos.size(), 0);
+    for (int i : members) {
+      auto it = links.find(motion.vectors[i].track_id);
+      if (it == links.end()) continue;
+      const int m = IndexOfMaster(it->second.master_id);
+      if (m >= 0) ++share_count[m];
+    }
+    for (size_t m = 0; m < infos.size(); ++m) {
+      if (share_count[m] > options.init_max_master_share * static_cast<double>(infos[m].track_ids.size()))
+        return true;
+    }
+    return false;
   }
 
   void DeleteEmptyMasters() {
@@ -671,6 +693,7 @@ void StackManager::InitializeFromDetections(const std::vector<Detection>& detect
       if (Finite(v) && det.box.Contains(v.position)) inside.push_back(static_cast<int>(i));
     }
     if (static_cast<int>(inside.size()) < options_.min_vectors_per_master) continue;
+    if (options_.init_max_master_share < 1 && s.HoldsMostOfAMaster(motion, inside)) continue;
     const cv::Point2d centre = det.box.center();
     s.KeepClosest(motion, centre, &inside);
     // Angle: the motion cluster most of the vectors belong to (lowest index

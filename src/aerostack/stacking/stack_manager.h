@@ -45,8 +45,10 @@
 // directions if none), taking all motion vectors inside (closest to the
 // centre first, at most max_vectors_per_master; they leave their previous
 // master). Existing masters are kept, never re-initialised [PAPER Fig. 5]. A
-// detection with fewer than min_vectors_per_master vectors inside starts
-// nothing. The new stack gets its first layer in the next Update().
+// detection with fewer than min_vectors_per_master vectors inside, or with
+// more than init_max_master_share of one master's vectors [GUESS], starts
+// nothing. The new stack gets its first layer in the next
+// Update().
 //
 // Suitability [PAPER Sec. 4.5] of a master's stack for motion cluster c:
 //  1. |v_m - v_c| <= velocity_tolerance_px and |wrap(theta_m - theta_c)| <=
@@ -113,6 +115,13 @@ struct StackingOptions {
   // Related motion vectors per master [PAPER 3...50].
   int min_vectors_per_master = 3;
   int max_vectors_per_master = 50;
+  // A detection starts no master when it holds more than this share of one
+  // master's vectors [GUESS; 1 = the paper's rule alone, "no master
+  // inside"]: that master is the vehicle's, lagging behind it or beside a
+  // second box on the same vehicle, and a second master would stack the
+  // vehicle again and give a second box on it. A master started on two
+  // vehicles (Fig. 5) has about half its vectors in each one's box.
+  double init_max_master_share = 0.75;
   // Upper bound on the number of masters (memory bound) [GUESS; the paper has
   // < 50 per image].
   int max_masters = 100;

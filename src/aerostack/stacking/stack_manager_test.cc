@@ -323,6 +323,30 @@ TEST(DetectionInitTest, ExistingMasterIsKeptAndANewDetectionTakesItsVectors) {
   }
 }
 
+TEST(DetectionInitTest, ABoxHoldingMostOfAMastersVectorsStartsNoSecondMaster) {
+  // A master whose position lies off its vehicle's box (it lags behind): the
+  // box holds all of its vectors, so it is that master's vehicle, and only
+  // the paper's rule alone (share 1) starts a new master there.
+  for (double share : {0.75, 1.0}) {
+    StackingOptions options = SmallOptions();
+    options.init_max_master_share = share;
+    StackManager manager(options);
+    std::vector<Track> tracks;
+    for (int i = 0; i < 4; ++i) tracks.push_back({1 + i, {100.0 + i, 100.0}, {0.0, -1.0}, 0});
+    MotionFrame f0 = MakeFrame(0, tracks);
+    manager.Update(kGray, f0);
+    manager.InitializeFromDetections({MakeDetection(98, 96, 8, 20)}, f0);  // centre y = 106
+    ASSERT_EQ(manager.masters().size(), 1u);
+    const int old_id = manager.masters()[0].id;
+    manager.InitializeFromDetections({MakeDetection(98, 96, 8, 8)}, f0);  // y 96..104
+    // With share 1 the new master takes all four vectors and the old one,
+    // left with none, is deleted.
+    ASSERT_EQ(manager.masters().size(), 1u);
+    EXPECT_EQ(manager.masters()[0].id == old_id, share < 1) << "share " << share;
+    EXPECT_EQ(TracksOf(manager, manager.masters()[0].id).size(), 4u);
+  }
+}
+
 TEST(DetectionInitTest, TooFewVectorsStartNothing) {
   StackManager manager(SmallOptions());
   std::vector<Track> tracks = {{1, {100, 100}, {1, 0}, 0}, {2, {101, 100}, {1, 0}, 0}};
