@@ -114,24 +114,34 @@ TEST(SequenceWriterTest, BadOptionsFailBeforeWriting) {
 
 // Rewriting a folder with a shorter sequence leaves only the new frames, and
 // its scene.toml describes them.
-TEST(SequenceWriterTest, RewriteWithFewerFramesRemovesTheStaleOnes) {
-  namespace fs = std::filesystem;
+// A small calm clip of `frames` frames, for rewriting tests.
+SimulationOptions TinyCalm(int frames) {
   SimulationOptions o;
   o.preset = "calm";
   o.width = 160;
   o.height = 120;
-  o.frames = 5;
+  o.frames = frames;
+  return o;
+}
+
+void WriteQuietly(const SimulationOptions& o, const std::string& dir) {
   SimulationWriteOptions w;
   w.progress = false;
-  const std::string dir = testing::MakeTempDir();
   WriteSimulation(o, dir, w);
+}
+
+TEST(SequenceWriterTest, RewriteWithFewerFramesRemovesTheStaleOnes) {
+  namespace fs = std::filesystem;
+  SimulationOptions o = TinyCalm(5);
+  const std::string dir = testing::MakeTempDir();
+  WriteQuietly(o, dir);
   const fs::path other = fs::path(dir) / "frames" / "notes.txt";
   std::FILE* f = std::fopen(other.c_str(), "w");
   ASSERT_NE(f, nullptr);
   std::fclose(f);
   o.frames = 2;
   o.seed = 7;
-  WriteSimulation(o, dir, w);
+  WriteQuietly(o, dir);
   auto source = FrameSource::Open(dir);
   cv::Mat read;
   int n = 0;
@@ -150,21 +160,15 @@ TEST(SequenceWriterTest, RewriteWithFewerFramesRemovesTheStaleOnes) {
 // reuses a folder whose scene.toml matches the options).
 TEST(SequenceWriterTest, FailedRewriteLeavesNoSceneFile) {
   namespace fs = std::filesystem;
-  SimulationOptions o;
-  o.preset = "calm";
-  o.width = 160;
-  o.height = 120;
-  o.frames = 4;
-  SimulationWriteOptions w;
-  w.progress = false;
+  SimulationOptions o = TinyCalm(4);
   const std::string dir = testing::MakeTempDir();
-  WriteSimulation(o, dir, w);
+  WriteQuietly(o, dir);
   ASSERT_TRUE(fs::exists(fs::path(dir) / "scene.toml"));
   // Frame 2 cannot be written where a folder of that name stands.
   fs::remove(fs::path(dir) / "frames" / "000002.png");
   fs::create_directory(fs::path(dir) / "frames" / "000002.png");
   o.seed = 9;
-  EXPECT_THROW(WriteSimulation(o, dir, w), Error);
+  EXPECT_THROW(WriteQuietly(o, dir), Error);
   EXPECT_FALSE(fs::exists(fs::path(dir) / "scene.toml"));
 }
 

@@ -68,7 +68,9 @@ TEST(SimulatorSlowTest, LongRunKeepsTrafficFlowing) {
   EXPECT_GT(min_speed, 10.0);  // no gridlock
 }
 
-std::vector<SimulatedFrame> RunClean(const std::string& preset, int frames, int seed = 1) {
+// Options without noise, blur or compression; `adjust` may change more.
+std::vector<SimulatedFrame> RunClean(const std::string& preset, int frames, int seed = 1,
+                                     void (*adjust)(SimulationOptions*) = nullptr) {
   SimulationOptions o;
   o.preset = preset;
   o.seed = seed;
@@ -76,6 +78,7 @@ std::vector<SimulatedFrame> RunClean(const std::string& preset, int frames, int 
   o.jpeg_quality = 0;
   o.noise_sigma = 0;
   o.blur_sigma_px = 0;
+  if (adjust) adjust(&o);
   Simulator sim(o);
   std::vector<SimulatedFrame> out;
   SimulatedFrame f;
@@ -144,18 +147,8 @@ TEST(SimulatorSlowTest, OvertakePresetHasSideBySidePairs) {
 // simulation.overtake_relative_kmh sets the pairs' speed gap: at 30 km/h the
 // side-by-side pairs are 25-35 km/h apart, and none is at the default 5-15.
 TEST(SimulatorSlowTest, OvertakeRelativeSpeedFollowsTheOption) {
-  SimulationOptions o;
-  o.preset = "overtake";
-  o.frames = 60;
-  o.jpeg_quality = 0;
-  o.overtake_relative_kmh = 30;
-  Simulator sim(o);
-  std::vector<SimulatedFrame> frames;
-  SimulatedFrame f;
-  while (sim.Next(&f)) {
-    f.image.release();
-    frames.push_back(f);
-  }
+  const auto frames =
+      RunClean("overtake", 60, 1, [](SimulationOptions* o) { o->overtake_relative_kmh = 30; });
   const int fast = SideBySidePairs(frames, 25, 35);
   const int slow = SideBySidePairs(frames, 5, 15);
   std::printf("side-by-side pairs at 30 km/h: %d 25-35 km/h apart, %d 5-15 km/h apart\n", fast,
