@@ -13,6 +13,8 @@ void PostprocessOptions::DescribeFields(OptionSet* set) {
   set->Add("fuse_iou", &fuse_iou,
            "segmentation: boxes with IoU above this are fused into their mean box",
            Range{0.0, 1.0});
+  set->Add("fuse_iou_stacked", &fuse_iou_stacked,
+           "segmentation: the same for two boxes that both come from stacks", Range{0.0, 1.0});
   set->Add("nms_iou", &nms_iou, "detector: non-maximum suppression drops boxes with IoU above this",
            Range{0.0, 1.0});
   set->Add("min_motion_vectors", &min_motion_vectors,
@@ -58,7 +60,9 @@ void FuseDuplicates(const PostprocessOptions& options, std::vector<Detection>* d
     int members = 1;
     for (size_t j = i + 1; j < order.size(); ++j) {
       const size_t other = order[j];
-      if (used[other] || IoU(in[seed].box, in[other].box) <= options.fuse_iou) continue;
+      const bool stacked = in[seed].source == "stack" && in[other].source == "stack";
+      const double threshold = stacked ? options.fuse_iou_stacked : options.fuse_iou;
+      if (used[other] || IoU(in[seed].box, in[other].box) <= threshold) continue;
       used[other] = true;
       sum.x += in[other].box.x;
       sum.y += in[other].box.y;

@@ -30,6 +30,12 @@ struct PostprocessOptions {
   // that exceed a certain IoU threshold"; 0.5 merges the same blob seen from
   // two ROIs but keeps neighbouring vehicles apart].
   double fuse_iou = 0.5;
+  // The same for two boxes that both come from stacks [GUESS]: two masters
+  // on one vehicle give two boxes on it with IoU 0.3-0.4 (simulated calm-3).
+  // 0.2 [MEASURED, README: image stacking]: segmentation with median
+  // stacking, seeds 1-3 of six presets, f +0.001 to +0.009 on each; calm
+  // 0.925 -> 0.931.
+  double fuse_iou_stacked = 0.2;
   // Detector non-maximum suppression IoU (METHOD.md item 5: 0.3 [GUESS]).
   // Detections come from overlapping ROIs and stacks, and a bus or a van
   // gave two car-sized boxes with IoU 0.15-0.3, one of them a false alarm.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "aerostack/geometry/homography.h"
@@ -44,6 +45,23 @@ TEST(FuseDuplicates, ThresholdIsStrict) {
   FuseDuplicates(o, &dets);
   ASSERT_EQ(dets.size(), 1u);
   EXPECT_EQ(dets[0].box, (Box{0, 0, 10, 15}));
+}
+
+// Two boxes both from stacks fuse above fuse_iou_stacked; a pair with a
+// motion-ROI box needs fuse_iou.
+TEST(FuseDuplicates, StackedPairsUseTheirOwnThreshold) {
+  PostprocessOptions o;
+  o.fuse_iou = 0.5;
+  o.fuse_iou_stacked = 0.2;
+  // IoU = 100 / 300 = 0.333.
+  const Box a{0, 0, 10, 20}, b{0, 10, 10, 20};
+  for (const auto& [first, second, fused] :
+       {std::tuple{"stack", "stack", true}, std::tuple{"stack", "roi", false},
+        std::tuple{"roi", "roi", false}}) {
+    std::vector<Detection> dets = {Make(a, 1.0, first), Make(b, 1.0, second)};
+    FuseDuplicates(o, &dets);
+    EXPECT_EQ(dets.size(), fused ? 1u : 2u) << first << " + " << second;
+  }
 }
 
 TEST(FuseDuplicates, GreedySeedDoesNotChain) {
