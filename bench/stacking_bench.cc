@@ -311,8 +311,8 @@ int Main(int argc, char** argv) {
   std::vector<Result> results;
   for (const Row& row : rows) {
     options.arrangement = row.arrangement;
-    results.push_back(Run(scene, options, row.kernel, warmup + frames - row.frames, row.frames, seed,
-                          row.streak_radius_px));
+    results.push_back(Run(scene, options, row.kernel, warmup + frames - row.frames, row.frames,
+                          seed, row.streak_radius_px));
     const Result& r = results.back();
     std::printf("%-26s %8.3f %8.3f %8.3f %9.3f %8.3f %8.1f %10.3f\n", row.name.c_str(), r.pose_ms,
                 r.association_ms, r.layer_ms, r.stacked_ms, r.total_ms, r.patches_per_frame,

@@ -105,28 +105,30 @@ PipelineConfig Resolve(PipelineConfig c) {
   return c;
 }
 
-// Sec. 4.5: a suitable stack replaces the image of the motion ROI, so
-// detection searches the ROI's extent inside the stacked image (not the whole
-// stack area: the segmentation quantile assumes the object fills ~q of the
-// searched pixels). Crops `patch` to the axis-aligned hull of `roi` in patch
-// coordinates (criterion 2 keeps it inside) and shifts image_from_patch.
-// The part of a stacked patch that detection searches: the motion ROI's
-// extent (stack_search = roi) or the whole stack.
+// The part of a stacked patch that detection searches. Sec. 4.5: a suitable
+// stack replaces the image of the motion ROI, so with stack_search = roi it
+// is the axis-aligned hull of `roi` in patch coordinates (criterion 2 keeps
+// it inside; not the whole stack area: the segmentation quantile assumes the
+// object fills ~q of the searched pixels); with stack_search = stack, the
+// whole stack.
 cv::Rect SearchRegion(const OrientedBox& roi, StackSearch search, const SearchPatch& patch) {
   const cv::Rect whole(0, 0, patch.image.cols, patch.image.rows);
   if (search == StackSearch::kStack) return whole;
   const Affine2 patch_from_image = Invert(patch.image_from_patch);
   std::vector<cv::Point2d> corners;
   for (const cv::Point2d& c : roi.Corners()) corners.push_back(Apply(patch_from_image, c));
-  const Box hull = Intersect(BoundingBox(corners), Box{0, 0, double(whole.width), double(whole.height)});
+  const Box hull =
+      Intersect(BoundingBox(corners), Box{0, 0, double(whole.width), double(whole.height)});
   const int x0 = static_cast<int>(std::floor(hull.x)), y0 = static_cast<int>(std::floor(hull.y));
-  const int x1 = static_cast<int>(std::ceil(hull.right())), y1 = static_cast<int>(std::ceil(hull.bottom()));
+  const int x1 = static_cast<int>(std::ceil(hull.right())),
+            y1 = static_cast<int>(std::ceil(hull.bottom()));
   if (x1 - x0 < 2 || y1 - y0 < 2) return whole;
   return cv::Rect(x0, y0, x1 - x0, y1 - y0);
 }
 
-// Crops a stacked patch to `region`, with streak removal (stacking.
-// streak_radius_m) over the whole stack's columns when radius_px > 0.
+// Crops a stacked patch to `region` and shifts image_from_patch; with
+// radius_px > 0 the crop is streak-removed (stacking.streak_radius_m), its
+// windows reaching into the whole stack's columns.
 void CropStack(const cv::Rect& region, int radius_px, SearchPatch* patch) {
   if (radius_px > 0) {
     cv::Mat flat;

@@ -57,7 +57,8 @@ void RemoveFramesFrom(const std::filesystem::path& frames_dir, int first) {
       continue;
     if (std::stoi(name.substr(0, 6)) < first) continue;
     fs::remove(e.path(), ec);
-    if (ec) throw Error(fmt::format("cannot remove stale frame {}: {}", e.path().string(), ec.message()));
+    if (ec)
+      throw Error(fmt::format("cannot remove stale frame {}: {}", e.path().string(), ec.message()));
   }
   if (ec) throw Error(fmt::format("cannot list {}: {}", frames_dir.string(), ec.message()));
 }

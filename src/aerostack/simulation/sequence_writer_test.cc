@@ -112,9 +112,7 @@ TEST(SequenceWriterTest, BadOptionsFailBeforeWriting) {
   EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
-// Rewriting a folder with a shorter sequence leaves only the new frames, and
-// its scene.toml describes them.
-// A small calm clip of `frames` frames, for rewriting tests.
+// A small calm clip of `frames` frames, for the rewriting tests.
 SimulationOptions TinyCalm(int frames) {
   SimulationOptions o;
   o.preset = "calm";
@@ -130,6 +128,8 @@ void WriteQuietly(const SimulationOptions& o, const std::string& dir) {
   WriteSimulation(o, dir, w);
 }
 
+// Rewriting a folder with a shorter sequence leaves only the new frames, and
+// its scene.toml describes them.
 TEST(SequenceWriterTest, RewriteWithFewerFramesRemovesTheStaleOnes) {
   namespace fs = std::filesystem;
   SimulationOptions o = TinyCalm(5);

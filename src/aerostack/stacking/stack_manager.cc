@@ -60,8 +60,9 @@ int StackingOptions::AreaWidthPx() const {
 }
 
 int StackingOptions::StreakRadiusPx() const {
-  return streak_radius_m > 0 ? std::max(1, static_cast<int>(std::lround(streak_radius_m / gsd_m_per_px)))
-                             : 0;
+  return streak_radius_m > 0
+             ? std::max(1, static_cast<int>(std::lround(streak_radius_m / gsd_m_per_px)))
+             : 0;
 }
 
 int StackingOptions::AreaLengthPx() const {
@@ -232,7 +233,8 @@ struct StackManager::Impl {
 
   explicit Impl(const StackingOptions& o)
       : options(o),
-        pool_cap(std::max(kMinPooledStacks, static_cast<size_t>(std::max(0, o.preallocated_stacks)))) {}
+        pool_cap(
+            std::max(kMinPooledStacks, static_cast<size_t>(std::max(0, o.preallocated_stacks)))) {}
 
   std::unique_ptr<ImageStack> NewStack() const {
     return std::make_unique<ImageStack>(options.arrangement, options.AreaWidthPx(),
@@ -378,7 +380,8 @@ struct StackManager::Impl {
       if (m >= 0) ++share_count[m];
     }
     for (size_t m = 0; m < infos.size(); ++m) {
-      if (share_count[m] > options.init_max_master_share * static_cast<double>(infos[m].track_ids.size()))
+      if (share_count[m] >
+          options.init_max_master_share * static_cast<double>(infos[m].track_ids.size()))
         return true;
     }
     return false;

@@ -1,8 +1,8 @@
 #include "aerostack/stacking/streak_filter.h"
 
 #include <algorithm>
-#include <vector>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "aerostack/util/error.h"
 

@@ -19,7 +19,8 @@ cv::Mat BruteForce(const cv::Mat& image, const cv::Mat& valid, int radius) {
       if (!valid.empty() && valid.at<uint8_t>(y, x) == 0) continue;
       window.clear();
       for (int yy = std::max(0, y - radius); yy <= std::min(image.rows - 1, y + radius); ++yy)
-        if (valid.empty() || valid.at<uint8_t>(yy, x) != 0) window.push_back(image.at<uint8_t>(yy, x));
+        if (valid.empty() || valid.at<uint8_t>(yy, x) != 0)
+          window.push_back(image.at<uint8_t>(yy, x));
       std::sort(window.begin(), window.end());
       const int median = window[(window.size() - 1) / 2];
       out.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(127 + image.at<uint8_t>(y, x) - median);
@@ -69,8 +70,8 @@ TEST(StreakFilterTest, MatchesTheSortedWindowOnRandomImagesAndMasks) {
 // filter leaves the vehicle's contrast and flattens the rest to 127.
 TEST(StreakFilterTest, FlattensStreaksAlongTheMotionAndKeepsTheVehicle) {
   cv::Mat stack(300, 100, CV_8UC1, cv::Scalar(90));
-  stack.colRange(20, 22).setTo(220);  // solid lane line
-  stack.colRange(60, 63).setTo(130);  // smeared dashes
+  stack.colRange(20, 22).setTo(220);          // solid lane line
+  stack.colRange(60, 63).setTo(130);          // smeared dashes
   stack(cv::Rect(45, 140, 7, 15)).setTo(30);  // dark car, centred
   cv::Mat flat;
   RemoveStreaks(stack, cv::Mat(), 40, &flat);
