@@ -6,6 +6,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "aerostack/detection/roi_patch.h"
+#include "aerostack/pipeline/uncovered_motion.h"
 #include "aerostack/stacking/streak_filter.h"
 #include "aerostack/util/options.h"
 
@@ -59,6 +60,14 @@ void PipelineOptions::DescribeFields(OptionSet* set) {
                {StackSearch::kRoi, StackSearch::kStack});
   set->Add("roi_fallback", &roi_fallback,
            "search a motion ROI in the frame when its suitable stacks yield no detection");
+  set->Add("uncovered_vectors", &uncovered_vectors,
+           "search a stacked cluster's ROI in the frame too when at least this many of its "
+           "motion vectors lie outside the stacks' boxes, keeping boxes mostly over those (0 = "
+           "off)",
+           Range{0, 1000});
+  set->Add("uncovered_margin_px", &uncovered_margin_px,
+           "a motion vector within this many px of a stack's box counts as covered by it",
+           Range{0.0, 1000.0});
   set->Add("stack_master_radius_m", &stack_master_radius_m,
            "a stacked patch keeps only the detection nearest its master, if within this "
            "distance, m (0 = keep all)",
@@ -211,10 +220,60 @@ void Pipeline::DetectInPatches(const std::vector<const SearchPatch*>& patches,
     }
   });
   const double radius_px = config_.pipeline.stack_master_radius_m / config_.pipeline.gsd_m_per_px;
+  detection_begin_.clear();
   for (size_t i = 0; i < patches.size(); ++i) {
     if (radius_px > 0) KeepBoxNearestMaster(*patches[i], radius_px, &boxes_[i]);
+    detection_begin_.push_back(out->size());
     ToImageDetections(*patches[i], boxes_[i], detector_->method_name(), out);
   }
+  detection_begin_.push_back(out->size());
+}
+
+void Pipeline::CollectStackBoxes(const FrameResult& result) {
+  const size_t n_clusters = result.motion.clusters.size();
+  stack_boxes_.resize(std::max(stack_boxes_.size(), n_clusters));
+  for (size_t c = 0; c < n_clusters; ++c) stack_boxes_[c].clear();
+  for (size_t i = 0; i < patches_.size(); ++i) {
+    const int c = patches_[i]->cluster;
+    if (patches_[i]->source != "stack" || c < 0 || static_cast<size_t>(c) >= n_clusters) continue;
+    for (size_t d = detection_begin_[i]; d < detection_begin_[i + 1]; ++d) {
+      stack_boxes_[c].push_back(result.detections[d].box);
+    }
+  }
+}
+
+void Pipeline::SearchUncoveredMotion(const cv::Mat& gray, FrameResult* result) {
+  const PipelineOptions& p = config_.pipeline;
+  const MotionFrame& motion = result->motion;
+  auto member_positions = [&](size_t c) -> const std::vector<cv::Point2d>& {
+    members_.clear();
+    for (int i : motion.clusters[c].members) members_.push_back(motion.vectors[i].position);
+    return members_;
+  };
+  uncovered_patches_.clear();
+  for (size_t c = 0; c < motion.clusters.size(); ++c) {
+    if (stack_boxes_[c].empty() ||
+        CountUncovered(member_positions(c), stack_boxes_[c], p.uncovered_margin_px) <
+            p.uncovered_vectors) {
+      continue;
+    }
+    ExtractRoiPatch(gray, motion.clusters[c], static_cast<int>(c), &roi_patches_[c]);
+    uncovered_patches_.push_back(&roi_patches_[c]);
+  }
+  if (uncovered_patches_.empty()) return;
+  uncovered_detections_.clear();
+  DetectInPatches(uncovered_patches_, &uncovered_detections_);
+  for (size_t i = 0; i < uncovered_patches_.size(); ++i) {
+    const size_t c = static_cast<size_t>(uncovered_patches_[i]->cluster);
+    member_positions(c);
+    for (size_t d = detection_begin_[i]; d < detection_begin_[i + 1]; ++d) {
+      if (KeepUncoveredBox(uncovered_detections_[d].box, members_, stack_boxes_[c],
+                           p.uncovered_margin_px, p.uncovered_vectors)) {
+        result->detections.push_back(std::move(uncovered_detections_[d]));
+      }
+    }
+  }
+  patches_.insert(patches_.end(), uncovered_patches_.begin(), uncovered_patches_.end());
 }
 
 void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
@@ -267,6 +326,8 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
 
   watch.Restart();
   DetectInPatches(patches_, &result->detections);
+  const bool search_uncovered = config_.pipeline.uncovered_vectors > 0 && !stack_patches_.empty();
+  if (search_uncovered) CollectStackBoxes(*result);
   if (config_.pipeline.roi_fallback && !stack_patches_.empty()) {
     // Clusters served by stacks only, none of which found anything.
     cluster_stacked_.assign(n_clusters, 0);
@@ -288,6 +349,7 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
       patches_.insert(patches_.end(), fallback_.begin(), fallback_.end());
     }
   }
+  if (search_uncovered) SearchUncoveredMotion(gray, result);
   times_.Add("detection", watch.ElapsedMs());
 
   watch.Restart();

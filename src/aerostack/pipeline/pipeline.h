@@ -7,6 +7,8 @@
 //         -> per motion cluster: suitable stacks replace the motion ROI,
 //            otherwise the ROI rotated upright                  [Sec. 4.5]
 //         -> detection or segmentation in every patch (in parallel)
+//         -> the ROIs of stacked clusters whose stacks found nothing, or left
+//            motion vectors outside their boxes, searched too  [GUESS]
 //         -> duplicate fusion / NMS and outlier removal         [Sec. 3.3]
 //         -> detections; they initialise new stacks for the next frame.
 //
@@ -66,6 +68,17 @@ struct PipelineOptions {
   // 0.797 -> 0.893 and 0.782 -> 0.812; segmentation 0.867 -> 0.867 and
   // 0.729 -> 0.731 [MEASURED].
   bool roi_fallback = true;
+  // Motion the stacks leave unexplained (uncovered_motion.h) [GUESS, not in
+  // the paper]: when at least this many of a stacked cluster's motion
+  // vectors lie outside every box its stacks gave, its ROI is searched in
+  // the current frame too, for the vehicle without a master. 0 = off.
+  // [MEASURED, README: image stacking; segmentation, median, seeds 1-3:
+  // calm 0.9307 -> 0.9325, texture -0.007, the others +0.000 to +0.002; 5
+  // gave the same within 0.002.]
+  int uncovered_vectors = 3;
+  // A vector within this margin of a stack's box is covered by it, px
+  // [MEASURED: 1.5 gave calm 0.9310, 3 gave calm-3 0.915 against 0.918].
+  double uncovered_margin_px = 0;
   // A stack is sharp for one object, its master's: with a radius > 0,
   // detection in a stacked patch keeps only the box nearest the master
   // (within stack_master_radius_m). 0 keeps every box (the paper does not
@@ -137,7 +150,14 @@ class Pipeline {
   const PipelineConfig& config() const { return config_; }
 
  private:
+  // Appends the detections of `patches` to *out; detection_begin_[i] is
+  // where patch i's start (one entry more than patches: the end).
   void DetectInPatches(const std::vector<const SearchPatch*>& patches, std::vector<Detection>* out);
+  // PipelineOptions::uncovered_vectors: stack_boxes_ from the detections of
+  // the first DetectInPatches() pass, then the search of the ROIs with
+  // unexplained motion.
+  void CollectStackBoxes(const FrameResult& result);
+  void SearchUncoveredMotion(const cv::Mat& gray, FrameResult* result);
 
   PipelineConfig config_;
   std::unique_ptr<MotionDetector> motion_;
@@ -154,6 +174,11 @@ class Pipeline {
   std::vector<uint8_t> cluster_stacked_;      // per cluster: searched in a stack
   std::vector<uint8_t> cluster_found_;        // per cluster: some patch found a box
   std::vector<const SearchPatch*> fallback_;  // ROIs of stacked clusters with no box
+  std::vector<size_t> detection_begin_;       // see DetectInPatches()
+  std::vector<std::vector<Box>> stack_boxes_;  // per cluster: boxes its stacks gave
+  std::vector<const SearchPatch*> uncovered_patches_;  // ROIs with unexplained motion
+  std::vector<Detection> uncovered_detections_;
+  std::vector<cv::Point2d> members_;           // one cluster's vector positions
   std::vector<std::vector<ScoredBox>> boxes_;
   std::vector<cv::Point2d> positions_;
 };

@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <tuple>
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
@@ -120,6 +121,10 @@ void StackingOptions::DescribeFields(OptionSet* set) {
            "robustness gate: largest median distance of suggested positions, px", Range{0, 1000});
   set->Add("gate_max_angle_mad_deg", &gate_max_angle_mad_deg,
            "robustness gate: largest median deviation of suggested angles, deg", Range{0, 180});
+  set->Add("release_distance_px", &release_distance_px,
+           "pose update releases a minority of related vectors whose suggestion lies farther "
+           "than this from the median, px (0 = never)",
+           Range{0, 1000});
   set->Add("velocity_tolerance_px", &velocity_tolerance_px,
            "suitability: largest |v_master - v_cluster|, px/frame", Range{0, 100});
   set->Add("angle_tolerance_deg", &angle_tolerance_deg,
@@ -260,6 +265,7 @@ struct StackManager::Impl {
   std::vector<MasterInfo> infos;  // ascending id
   std::vector<State> states;      // parallel to infos
   std::unordered_map<int64_t, Link> links;
+  std::unordered_map<int64_t, int> released_by;  // track -> master that released it
   std::unordered_map<int64_t, int> index_of_track;
   std::vector<std::unique_ptr<ImageStack>> pool;
   int next_id = 0;
@@ -407,6 +413,14 @@ struct StackManager::Impl {
         ++it;
       }
     }
+    for (auto it = released_by.begin(); it != released_by.end();) {
+      if (index_of_track.count(it->first) == 0 || links.count(it->first) != 0 ||
+          IndexOfMaster(it->second) < 0) {
+        it = released_by.erase(it);
+      } else {
+        ++it;
+      }
+    }
     for (MasterInfo& info : infos) {
       auto& ids = info.track_ids;
       ids.erase(
@@ -416,14 +430,69 @@ struct StackManager::Impl {
     DeleteEmptyMasters();
   }
 
+  // Median suggested pose of the related vectors `related` (suggested, as
+  // filled), and the median distances to it (MADs).
+  struct Pose {
+    cv::Point2d position;
+    double angle = 0, position_mad = 0, angle_mad = 0;
+  };
+  Pose MedianPose(double reference_angle) {
+    Pose pose;
+    pose.angle = CircularMedian(as, reference_angle, &scratch);
+    xs.clear();
+    ys.clear();
+    for (const cv::Point2d& p : suggested) {
+      xs.push_back(p.x);
+      ys.push_back(p.y);
+    }
+    pose.position = cv::Point2d(Median(&xs), Median(&ys));
+    xs.clear();
+    ys.clear();
+    for (size_t j = 0; j < suggested.size(); ++j) {
+      xs.push_back(cv::norm(suggested[j] - pose.position));
+      ys.push_back(std::abs(WrapAngle(as[j] - pose.angle)));
+    }
+    pose.position_mad = Median(&xs);
+    pose.angle_mad = Median(&ys);
+    return pose;
+  }
+
+  // Releases the related vectors of master m whose suggestion lies beyond
+  // release_distance_px of `pose`, if they are a minority and the rest
+  // passes gate_min_vectors; keeps related/suggested/as parallel. Returns
+  // whether any was released.
+  bool ReleaseOutliers(const MotionFrame& motion, int m, const Pose& pose) {
+    const double limit = options.release_distance_px;
+    if (!(limit > 0)) return false;
+    size_t far = 0;
+    for (const cv::Point2d& p : suggested) far += cv::norm(p - pose.position) > limit;
+    const size_t kept = suggested.size() - far;
+    if (far == 0 || far >= kept || static_cast<int>(kept) < options.gate_min_vectors) return false;
+    size_t out = 0;
+    for (size_t j = 0; j < suggested.size(); ++j) {
+      if (cv::norm(suggested[j] - pose.position) > limit) {
+        const int64_t track = motion.vectors[related[j]].track_id;
+        Unlink(track);
+        released_by[track] = infos[m].id;
+        continue;
+      }
+      related[out] = related[j];
+      suggested[out] = suggested[j];
+      as[out] = as[j];
+      ++out;
+    }
+    related.resize(out);
+    suggested.resize(out);
+    as.resize(out);
+    return true;
+  }
+
   // Returns whether the pose passed the robustness gate.
   bool UpdatePose(const MotionFrame& motion, int m) {
     MasterInfo& info = infos[m];
     related.clear();
     for (int64_t t : info.track_ids) related.push_back(index_of_track.at(t));
-    const auto [velocity, theta_source] = MedianVelocity(motion, related, info.direction_rad);
-    info.velocity = velocity;
-    states[m].theta_source = theta_source;
+    auto [velocity, theta_source] = MedianVelocity(motion, related, info.direction_rad);
     suggested.clear();
     as.clear();
     for (int i : related) {
@@ -433,29 +502,30 @@ struct StackManager::Impl {
       suggested.push_back(v.position + Rotate(link.offset, theta));
       as.push_back(theta + link.dtheta);
     }
-    const double angle = CircularMedian(as, info.direction_rad, &scratch);
-    xs.clear();
-    ys.clear();
-    for (const cv::Point2d& p : suggested) {
-      xs.push_back(p.x);
-      ys.push_back(p.y);
+    Pose pose = MedianPose(info.direction_rad);
+    if (ReleaseOutliers(motion, m, pose)) {
+      // Velocity, direction and pose of the rest alone.
+      std::tie(velocity, theta_source) = MedianVelocity(motion, related, info.direction_rad);
+      suggested.clear();
+      as.clear();
+      for (int i : related) {
+        const MotionVector& v = motion.vectors[i];
+        const Link& link = links.at(v.track_id);
+        const double theta = SourceDirection(v, theta_source);
+        suggested.push_back(v.position + Rotate(link.offset, theta));
+        as.push_back(theta + link.dtheta);
+      }
+      pose = MedianPose(info.direction_rad);
     }
-    const cv::Point2d position(Median(&xs), Median(&ys));
-    xs.clear();
-    ys.clear();
-    for (size_t j = 0; j < suggested.size(); ++j) {
-      xs.push_back(cv::norm(suggested[j] - position));
-      ys.push_back(std::abs(WrapAngle(as[j] - angle)));
-    }
-    const double position_mad = Median(&xs);
-    const double angle_mad = Median(&ys);
-    info.position = position;
-    info.direction_rad = angle;
-    info.image_from_stack =
-        ImageFromUprightPatch(position, angle, options.AreaWidthPx(), options.AreaLengthPx());
+    info.velocity = velocity;
+    states[m].theta_source = theta_source;
+    info.position = pose.position;
+    info.direction_rad = pose.angle;
+    info.image_from_stack = ImageFromUprightPatch(pose.position, pose.angle, options.AreaWidthPx(),
+                                                  options.AreaLengthPx());
     return static_cast<int>(related.size()) >= options.gate_min_vectors &&
-           position_mad <= options.gate_max_position_mad_px &&
-           angle_mad <= options.gate_max_angle_mad_deg * M_PI / 180.0;
+           pose.position_mad <= options.gate_max_position_mad_px &&
+           pose.angle_mad <= options.gate_max_angle_mad_deg * M_PI / 180.0;
   }
 
   void Associate(const MotionFrame& motion) {
@@ -496,6 +566,8 @@ struct StackManager::Impl {
       if (m < 0 || static_cast<int>(infos[m].track_ids.size()) >= options.max_vectors_per_master) {
         continue;
       }
+      const auto released = released_by.find(v.track_id);
+      if (released != released_by.end() && released->second == best) continue;
       LinkTo(m, v);
     }
   }

@@ -19,12 +19,15 @@
 //     [GUESS] skips the layer when fewer than gate_min_vectors suggestions
 //     exist, or when their median distance to the result (MAD) exceeds
 //     gate_max_position_mad_px or gate_max_angle_mad_deg, or when the frame
-//     has no trustworthy camera motion. The master velocity is the
-//     component-wise median of its vectors' velocities;
+//     has no trustworthy camera motion. Before the gate, a minority of
+//     vectors whose suggestions lie beyond release_distance_px of the median
+//     is released and the pose taken again from the rest. The master
+//     velocity is the component-wise median of its vectors' velocities;
 //  3. associates each new motion vector by k-NN voting among the associated
 //     vectors of the same motion cluster within knn_radius_px [PAPER k = 3]:
 //     most votes wins, ties go to the master of the nearest tied voter; no
-//     candidate leaves the vector unassociated (detections can pick it up). A
+//     candidate leaves the vector unassociated (detections can pick it up), as
+//     does a win by the master that released it. A
 //     master with max_vectors_per_master takes no more vectors. Each vector
 //     belongs to one master at most;
 //  4. with init = kmeans: for each motion cluster none of whose members is
@@ -151,6 +154,17 @@ struct StackingOptions {
   int gate_min_vectors = 2;
   double gate_max_position_mad_px = 1.5;
   double gate_max_angle_mad_deg = 10;
+  // Related vectors whose suggested position lies farther than this from
+  // the median pose are released before the gate, px [GUESS; 0 = never]: a
+  // master started on two vehicles (a merged detection, Fig. 5) holds two
+  // groups that drift apart at their relative speed, and the gate would
+  // otherwise skip every layer of it for as long as both stay. A minority
+  // is released only when the rest still passes gate_min_vectors; it is
+  // not associated to the same master again, so a detection or another
+  // master can take it. 2 [MEASURED, README: image stacking; segmentation,
+  // median, seeds 1-3 of six presets: f +0.000 to +0.037 against no
+  // release, 4 / 2.5 / 1.5 px gain less on most presets].
+  double release_distance_px = 2;
 
   // Suitability criterion 1 [GUESS]: 0.56 px/frame = 15 km/h at 0.3 m/px and
   // 25 Hz (the clustering's velocity cut, METHOD.md item 3), and 20 deg.

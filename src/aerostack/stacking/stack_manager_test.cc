@@ -487,6 +487,110 @@ TEST(PoseGateTest, DisagreeingSuggestionsSkipTheLayer) {
   EXPECT_FALSE(other.masters()[0].layer_added);
 }
 
+// A master started on a merged box of two cars side by side in one cluster:
+// 5 vectors on car 1 (y = 100) and 3 on car 2 (y = 108). Car 2 is slower by
+// `lag` px per frame along x. Returns the master id.
+int StartMergedMaster(StackManager* manager, std::vector<Track>* tracks) {
+  for (int i = 0; i < 5; ++i) tracks->push_back({1 + i, {100.0 + 2 * i, 100.0}, {2, 0}, 0});
+  for (int i = 0; i < 3; ++i) tracks->push_back({11 + i, {100.0 + 2 * i, 108.0}, {2, 0}, 0});
+  const MotionFrame f0 = MakeFrame(0, *tracks);
+  manager->Update(kGray, f0);
+  manager->InitializeFromDetections({MakeDetection(95, 95, 20, 18)}, f0);
+  return manager->masters().at(0).id;
+}
+
+void MoveCars(std::vector<Track>* tracks, double lag) {
+  for (Track& t : *tracks) t.position.x += t.id < 10 ? 2.0 : 2.0 - lag;
+}
+
+TEST(PoseReleaseTest, ADriftingMinorityIsReleasedAndTheMasterFollowsTheRest) {
+  StackingOptions options = SmallOptions();
+  options.release_distance_px = 2;
+  StackManager manager(options);
+  std::vector<Track> tracks;
+  const int id = StartMergedMaster(&manager, &tracks);
+  const cv::Point2d start = manager.FindMaster(id)->position;
+  ASSERT_EQ(TracksOf(manager, id).size(), 8u);
+  // Car 2 lags 0.5 px per frame: its suggestions leave the 2 px limit
+  // after the 5th frame, and the master keeps car 1's offset.
+  for (int frame = 1; frame <= 8; ++frame) {
+    MoveCars(&tracks, 0.5);
+    manager.Update(kGray, MakeFrame(frame, tracks));
+    const MasterInfo* m = manager.FindMaster(id);
+    ASSERT_NE(m, nullptr);
+    EXPECT_TRUE(m->layer_added) << "frame " << frame;
+    const bool released = 0.5 * frame > 2.0;
+    EXPECT_EQ(m->track_ids.size(), released ? 5u : 8u) << "frame " << frame;
+    if (released) {
+      EXPECT_NEAR(m->position.x, start.x + 2.0 * frame, 1e-9);
+      EXPECT_NEAR(m->position.y, start.y, 1e-9);
+      for (int64_t t : {11, 12, 13}) EXPECT_EQ(manager.MasterOfTrack(t), -1);
+    }
+  }
+  // Car 2's vectors neighbour car 1's (within knn_radius_px) but do not
+  // join the master that released them again; a box on car 2 alone, which
+  // does not hold the master, starts a master for them.
+  manager.Update(kGray, MakeFrame(9, tracks));
+  for (int64_t t : {11, 12, 13}) EXPECT_EQ(manager.MasterOfTrack(t), -1);
+  const MotionFrame last = MakeFrame(9, tracks);
+  const cv::Point2d car2 = tracks[5].position;
+  manager.InitializeFromDetections({MakeDetection(car2.x - 2, 105, 10, 6)}, last);
+  ASSERT_EQ(manager.masters().size(), 2u);
+  EXPECT_EQ(TracksOf(manager, manager.masters()[1].id), (std::set<int64_t>{11, 12, 13}));
+}
+
+// Without release a master's mixed vectors stay until the tracker loses
+// enough of the majority's: at an even split the median sits between the
+// cars and the gate skips every layer from then on. With release the
+// drifting minority left before that, and the master keeps stacking car 1.
+class PoseReleaseLossTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PoseReleaseLossTest, LosingTheMajoritysTracksStopsTheStackOnlyWithoutRelease) {
+  const bool release = GetParam();
+  StackingOptions options = SmallOptions();
+  options.release_distance_px = release ? 2 : 0;
+  StackManager manager(options);
+  std::vector<Track> tracks;
+  const int id = StartMergedMaster(&manager, &tracks);
+  for (int frame = 1; frame <= 10; ++frame) {
+    MoveCars(&tracks, 1.0);          // car 2 is 1 px behind per frame
+    if (frame == 4 || frame == 5) {  // the tracker loses car 1's tracks 5, then 4
+      const int64_t lost = frame == 4 ? 5 : 4;
+      std::erase_if(tracks, [&](const Track& t) { return t.id == lost; });
+    }
+    manager.Update(kGray, MakeFrame(frame, tracks));
+    const MasterInfo* m = manager.FindMaster(id);
+    ASSERT_NE(m, nullptr);
+    // Without release: 3 of car 1 against 3 of car 2 from frame 5, and the
+    // MAD, half their distance (2.5 px and more), exceeds 1.5 px.
+    EXPECT_EQ(m->layer_added, release || frame < 5) << "frame " << frame;
+  }
+  EXPECT_EQ(TracksOf(manager, id),
+            release ? (std::set<int64_t>{1, 2, 3}) : (std::set<int64_t>{1, 2, 3, 11, 12, 13}));
+}
+
+INSTANTIATE_TEST_SUITE_P(ReleaseOnOff, PoseReleaseLossTest, ::testing::Bool());
+
+TEST(PoseReleaseTest, AnEvenSplitReleasesNothing) {
+  // Four and four: neither group is a minority, so the gate decides.
+  StackingOptions options = SmallOptions();
+  options.release_distance_px = 2;
+  StackManager manager(options);
+  std::vector<Track> tracks;
+  for (int i = 0; i < 4; ++i) tracks.push_back({1 + i, {100.0 + 2 * i, 100.0}, {2, 0}, 0});
+  for (int i = 0; i < 4; ++i) tracks.push_back({11 + i, {100.0 + 2 * i, 108.0}, {2, 0}, 0});
+  const MotionFrame f0 = MakeFrame(0, tracks);
+  manager.Update(kGray, f0);
+  manager.InitializeFromDetections({MakeDetection(95, 95, 20, 18)}, f0);
+  const int id = manager.masters().at(0).id;
+  for (int frame = 1; frame <= 10; ++frame) {
+    MoveCars(&tracks, 0.5);
+    manager.Update(kGray, MakeFrame(frame, tracks));
+  }
+  EXPECT_EQ(TracksOf(manager, id).size(), 8u);
+  EXPECT_FALSE(manager.FindMaster(id)->layer_added);
+}
+
 // ------------------------------------------------------------ suitability
 
 class SuitabilityTest : public ::testing::Test {
