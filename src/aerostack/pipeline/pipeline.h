@@ -73,8 +73,9 @@ struct PipelineOptions {
   // vectors lie outside every box its stacks gave, its ROI is searched in
   // the current frame too, for the vehicle without a master. 0 = off.
   // [MEASURED, README: image stacking; segmentation, median, seeds 1-3:
-  // calm 0.9307 -> 0.9325, texture -0.007, the others +0.000 to +0.002; 5
-  // gave the same within 0.002.]
+  // calm 0.9307 -> 0.9325, texture -0.007, the others +0.000 to +0.002;
+  // before the centre rule of uncovered_motion.h, 5 gave the same as 3
+  // within 0.002.]
   int uncovered_vectors = 3;
   // A vector within this margin of a stack's box is covered by it, px
   // [MEASURED: 1.5 gave calm 0.9310, 3 gave calm-3 0.915 against 0.918].
