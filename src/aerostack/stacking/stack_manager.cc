@@ -487,34 +487,32 @@ struct StackManager::Impl {
     return true;
   }
 
-  // Returns whether the pose passed the robustness gate.
-  bool UpdatePose(const MotionFrame& motion, int m) {
-    MasterInfo& info = infos[m];
-    related.clear();
-    for (int64_t t : info.track_ids) related.push_back(index_of_track.at(t));
-    auto [velocity, theta_source] = MedianVelocity(motion, related, info.direction_rad);
+  // Median velocity and direction of the vectors `related` (related to
+  // master m), and the master poses they suggest (suggested, as).
+  std::pair<cv::Point2d, double> Suggest(const MotionFrame& motion, int m) {
+    const auto velocity_direction = MedianVelocity(motion, related, infos[m].direction_rad);
     suggested.clear();
     as.clear();
     for (int i : related) {
       const MotionVector& v = motion.vectors[i];
       const Link& link = links.at(v.track_id);
-      const double theta = SourceDirection(v, theta_source);
+      const double theta = SourceDirection(v, velocity_direction.second);
       suggested.push_back(v.position + Rotate(link.offset, theta));
       as.push_back(theta + link.dtheta);
     }
+    return velocity_direction;
+  }
+
+  // Returns whether the pose passed the robustness gate.
+  bool UpdatePose(const MotionFrame& motion, int m) {
+    MasterInfo& info = infos[m];
+    related.clear();
+    for (int64_t t : info.track_ids) related.push_back(index_of_track.at(t));
+    auto [velocity, theta_source] = Suggest(motion, m);
     Pose pose = MedianPose(info.direction_rad);
     if (ReleaseOutliers(motion, m, pose)) {
       // Velocity, direction and pose of the rest alone.
-      std::tie(velocity, theta_source) = MedianVelocity(motion, related, info.direction_rad);
-      suggested.clear();
-      as.clear();
-      for (int i : related) {
-        const MotionVector& v = motion.vectors[i];
-        const Link& link = links.at(v.track_id);
-        const double theta = SourceDirection(v, theta_source);
-        suggested.push_back(v.position + Rotate(link.offset, theta));
-        as.push_back(theta + link.dtheta);
-      }
+      std::tie(velocity, theta_source) = Suggest(motion, m);
       pose = MedianPose(info.direction_rad);
     }
     info.velocity = velocity;
