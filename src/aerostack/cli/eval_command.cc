@@ -7,6 +7,8 @@
 // ...}, ...]}. --score-sweep A:B:STEP adds precision and recall as the
 // score threshold varies (evaluation/score_sweep.h), and --sweep-blocks N a
 // two-fold check of the threshold chosen for --target-recall.
+// --merged-by-speed EDGES bins the merged detections by the relative speed
+// of the vehicles they hold (evaluation/merge_speed.h).
 #include <fmt/core.h>
 
 #include <cstdio>
@@ -19,6 +21,7 @@
 
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/evaluation/detection_files.h"
+#include "aerostack/evaluation/merge_speed.h"
 #include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/score_sweep.h"
@@ -52,6 +55,9 @@ struct EvalState {
   std::string score_sweep;
   int sweep_blocks = 0;  // 0 = no two-fold check
   double target_recall = 0.95;
+  // Merged detections binned by relative speed (merge_speed.h).
+  std::string merged_by_speed;
+  int merged_speed_window = 10;
 };
 
 std::vector<std::string> ColumnNames(const EvalState& s) {
@@ -117,9 +123,14 @@ int RunEval(const EvalState& s) {
   const std::vector<std::string> names = ColumnNames(s);
   std::vector<ResultColumn> columns;
   nlohmann::json json_columns = nlohmann::json::array();
+  std::vector<double> speed_edges;
+  if (!s.merged_by_speed.empty()) {
+    speed_edges = ParseThresholdList(s.merged_by_speed, "--merged-by-speed");
+  }
+  std::vector<std::string> speed_lines;
   for (size_t i = 0; i < s.det.size(); ++i) {
-    const SequenceEvaluation e =
-        EvaluateSequence(options, gt, ReadDetectionsFile(s.det[i], s.one_based));
+    const std::vector<FrameDetections> detections = ReadDetectionsFile(s.det[i], s.one_based);
+    const SequenceEvaluation e = EvaluateSequence(options, gt, detections);
     if (e.detections_outside_gt > 0) {
       LogWarning(
           "{}: {} detections on {} frames outside the ground truth's frames {}..{} were not "
@@ -135,9 +146,19 @@ int RunEval(const EvalState& s) {
     j["first_frame"] = e.first_frame;
     j["last_frame"] = e.last_frame;
     j["detections_outside_gt"] = e.detections_outside_gt;
+    if (!s.merged_by_speed.empty()) {
+      const MergeSpeedBins bins =
+          BinMergedBySpeed(options, gt, detections, speed_edges, s.merged_speed_window);
+      j["merged_by_speed"] = {{"edges_px_per_frame", bins.edges},
+                              {"counts", bins.counts},
+                              {"unknown", bins.unknown},
+                              {"window_frames", s.merged_speed_window}};
+      speed_lines.push_back(names[i] + ": " + FormatMergeSpeedBins(bins, s.merged_speed_window));
+    }
     json_columns.push_back(std::move(j));
   }
   std::fputs(FormatResultTable(columns).c_str(), stdout);
+  for (const std::string& line : speed_lines) std::printf("%s\n", line.c_str());
   if (!thresholds.empty()) {
     const std::vector<FrameDetections> det = ReadDetectionsFile(s.det[0], s.one_based);
     const std::vector<ScoreSweepRow> rows = SweepScoreThreshold(options, gt, det, thresholds);
@@ -227,6 +248,12 @@ CommandRun SetUp(CLI::App* sub) {
                   "threshold chosen for --target-recall");
   sub->add_option("--target-recall", s->target_recall,
                   "recall the --sweep-blocks check chooses the threshold for")
+      ->capture_default_str();
+  sub->add_option("--merged-by-speed", s->merged_by_speed,
+                  "also count merged detections by their vehicles' relative image speed, px/frame: "
+                  "bin edges t1,t2,... or A:B:STEP");
+  sub->add_option("--merged-speed-window", s->merged_speed_window,
+                  "frames before and after over which --merged-by-speed measures each velocity")
       ->capture_default_str();
   return [s] { return RunEval(*s); };
 }

@@ -1,7 +1,7 @@
 aerostack_add_library(NAME evaluation
   SOURCES hungarian.cc metrics.cc sequence_evaluation.cc report.cc gt_statistics.cc detection_files.cc
           experiment.cc results_store.cc results_table.cc experiment_runner.cc plot.cc
-          moving_filter.cc score_sweep.cc
+          moving_filter.cc score_sweep.cc merge_speed.cc
   DEPS aerostack_io aerostack_geometry aerostack_util PkgConfig::TOMLPP nlohmann_json::nlohmann_json
        Threads::Threads)
 
@@ -16,6 +16,8 @@ aerostack_add_test(NAME evaluation/gt_statistics_test SOURCES gt_statistics_test
 aerostack_add_test(NAME evaluation/moving_filter_test SOURCES moving_filter_test.cc
                    DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/score_sweep_test SOURCES score_sweep_test.cc
+                   DEPS aerostack_evaluation)
+aerostack_add_test(NAME evaluation/merge_speed_test SOURCES merge_speed_test.cc
                    DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/experiment_test SOURCES experiment_test.cc
                    DEPS aerostack_evaluation)

@@ -207,6 +207,34 @@ TEST(EvalCommandTest, ScoreSweepAndTwoFoldCheck) {
   EXPECT_NE(blocks.err.find("--sweep-blocks needs --score-sweep"), std::string::npos) << blocks.err;
 }
 
+TEST(EvalCommandTest, MergedBySpeedBinsTheMergedBoxes) {
+  // One box over both cars on frames 1-4; they move apart at sqrt(2) px/frame
+  // (car 1 along x, car 2 along y). With +-2 frames only frames 2 and 3 have
+  // both velocities.
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  {
+    std::ofstream det(dir + "/det.csv");
+    for (int f = 1; f <= 4; ++f) det << f << ",-1,10,15,65,40,1,-1,-1,-1\n";
+  }
+  const std::string args = "eval --gt " + gt + " --det " + dir + "/det.csv --json " + dir +
+                           "/r.json --merged-by-speed 1,2 --merged-speed-window 2";
+  const RunResult r = RunAerostack(dir, args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("det: merged detections by relative speed (px/frame, +-2 frames): <1 0, "
+                       "1-2 2, >=2 0, unknown 2"),
+            std::string::npos)
+      << r.out;
+  const auto j = nlohmann::json::parse(Slurp(dir + "/r.json"));
+  EXPECT_EQ(j["merged"], 4);
+  EXPECT_EQ(j["merged_by_speed"]["counts"], nlohmann::json({0, 2, 0}));
+  EXPECT_EQ(j["merged_by_speed"]["unknown"], 2);
+  const RunResult bad =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + dir + "/det.csv --merged-by-speed 2,1");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("ascending"), std::string::npos) << bad.err;
+}
+
 TEST(EvalCommandTest, ErrorsAreOneLineAndNonZero) {
   const std::string dir = testing::MakeTempDir();
   const std::string gt = WriteGroundTruth(dir);
