@@ -53,14 +53,11 @@ MergeSpeedBins BinMergedBySpeed(const EvaluationOptions& options, const GroundTr
     const auto found = boxes.find(frame);
     if (found == boxes.end()) continue;
     for (const Box& box : found->second) {
-      std::vector<int> inside;
-      for (const GtObject& o : objects) {
-        if (o.consider && box.Contains(o.box.center())) inside.push_back(o.id);
-      }
+      const std::vector<int> inside = GtCentresInside(box, objects);
       if (inside.size() < 2) continue;
       std::vector<cv::Point2d> v;
-      for (int id : inside) {
-        if (const auto vi = velocity(id, frame)) v.push_back(*vi);
+      for (int i : inside) {
+        if (const auto vi = velocity(objects[i].id, frame)) v.push_back(*vi);
       }
       if (v.size() < inside.size()) {
         ++bins.unknown;

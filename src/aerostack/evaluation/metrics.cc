@@ -128,11 +128,17 @@ FrameMatch MatchFrame(const EvaluationOptions& options, int frame, const std::ve
     (excused ? out.excused : out.false_positives).push_back(c);
   }
   for (int c = 0; c < cols; ++c) {
-    int centres = 0;
-    for (int i : cared) centres += detections[c].Contains(gt[i].box.center()) ? 1 : 0;
-    if (centres >= 2) out.merged.push_back(c);
+    if (GtCentresInside(detections[c], gt).size() >= 2) out.merged.push_back(c);
   }
   return out;
+}
+
+std::vector<int> GtCentresInside(const Box& box, const std::vector<GtObject>& gt) {
+  std::vector<int> inside;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    if (gt[i].consider && box.Contains(gt[i].box.center())) inside.push_back(static_cast<int>(i));
+  }
+  return inside;
 }
 
 double Precision(long long tp, long long fp) {

@@ -106,6 +106,10 @@ struct FrameMatch {
   double modp() const;
 };
 
+// Indices of the non-DCO objects of `gt` whose box centre lies in `box`
+// (Box::Contains); two or more make `box` a merged detection.
+std::vector<int> GtCentresInside(const Box& box, const std::vector<GtObject>& gt);
+
 // Matches one frame. `gt` holds every GT object of the frame, DCOs included.
 // Throws aerostack::Error if the options are invalid.
 FrameMatch MatchFrame(const EvaluationOptions& options, int frame, const std::vector<GtObject>& gt,

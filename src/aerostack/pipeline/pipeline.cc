@@ -229,13 +229,15 @@ void Pipeline::DetectInPatches(const std::vector<const SearchPatch*>& patches,
   detection_begin_.push_back(out->size());
 }
 
-void Pipeline::CollectStackBoxes(const FrameResult& result) {
+void Pipeline::CollectStackResults(const FrameResult& result) {
   const size_t n_clusters = result.motion.clusters.size();
+  cluster_stacked_.assign(n_clusters, 0);
   stack_boxes_.resize(std::max(stack_boxes_.size(), n_clusters));
   for (size_t c = 0; c < n_clusters; ++c) stack_boxes_[c].clear();
   for (size_t i = 0; i < patches_.size(); ++i) {
     const int c = patches_[i]->cluster;
     if (patches_[i]->source != "stack" || c < 0 || static_cast<size_t>(c) >= n_clusters) continue;
+    cluster_stacked_[c] = 1;
     for (size_t d = detection_begin_[i]; d < detection_begin_[i + 1]; ++d) {
       stack_boxes_[c].push_back(result.detections[d].box);
     }
@@ -326,21 +328,13 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
 
   watch.Restart();
   DetectInPatches(patches_, &result->detections);
-  const bool search_uncovered = config_.pipeline.uncovered_vectors > 0 && !stack_patches_.empty();
-  if (search_uncovered) CollectStackBoxes(*result);
+  if (!stack_patches_.empty()) CollectStackResults(*result);
   if (config_.pipeline.roi_fallback && !stack_patches_.empty()) {
-    // Clusters served by stacks only, none of which found anything.
-    cluster_stacked_.assign(n_clusters, 0);
-    cluster_found_.assign(n_clusters, 0);
-    for (size_t i = 0; i < patches_.size(); ++i) {
-      const int c = patches_[i]->cluster;
-      if (c < 0 || c >= n_clusters) continue;
-      if (patches_[i]->source == "stack") cluster_stacked_[c] = 1;
-      if (!boxes_[i].empty()) cluster_found_[c] = 1;
-    }
+    // Clusters served by stacks only (a stacked cluster has no ROI patch),
+    // none of which found anything.
     fallback_.clear();
     for (int c = 0; c < n_clusters; ++c) {
-      if (!cluster_stacked_[c] || cluster_found_[c]) continue;
+      if (!cluster_stacked_[c] || !stack_boxes_[c].empty()) continue;
       ExtractRoiPatch(gray, motion.clusters[c], c, &roi_patches_[c]);
       fallback_.push_back(&roi_patches_[c]);
     }
@@ -349,7 +343,9 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
       patches_.insert(patches_.end(), fallback_.begin(), fallback_.end());
     }
   }
-  if (search_uncovered) SearchUncoveredMotion(gray, result);
+  if (config_.pipeline.uncovered_vectors > 0 && !stack_patches_.empty()) {
+    SearchUncoveredMotion(gray, result);
+  }
   times_.Add("detection", watch.ElapsedMs());
 
   watch.Restart();

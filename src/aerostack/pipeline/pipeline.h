@@ -154,10 +154,12 @@ class Pipeline {
   // Appends the detections of `patches` to *out; detection_begin_[i] is
   // where patch i's start (one entry more than patches: the end).
   void DetectInPatches(const std::vector<const SearchPatch*>& patches, std::vector<Detection>* out);
-  // PipelineOptions::uncovered_vectors: stack_boxes_ from the detections of
-  // the first DetectInPatches() pass, then the search of the ROIs with
-  // unexplained motion.
-  void CollectStackBoxes(const FrameResult& result);
+  // After the first DetectInPatches() pass: per cluster, whether a stack
+  // served it and the boxes its stacks gave (cluster_stacked_,
+  // stack_boxes_), for roi_fallback and uncovered_vectors.
+  void CollectStackResults(const FrameResult& result);
+  // PipelineOptions::uncovered_vectors: searches the ROIs with unexplained
+  // motion.
   void SearchUncoveredMotion(const cv::Mat& gray, FrameResult* result);
 
   PipelineConfig config_;
@@ -173,7 +175,6 @@ class Pipeline {
   std::vector<SearchPatch> cluster_stacks_;   // suitable stacks of one cluster
   std::vector<const SearchPatch*> patches_;   // what detection runs on
   std::vector<uint8_t> cluster_stacked_;      // per cluster: searched in a stack
-  std::vector<uint8_t> cluster_found_;        // per cluster: some patch found a box
   std::vector<const SearchPatch*> fallback_;  // ROIs of stacked clusters with no box
   std::vector<size_t> detection_begin_;       // see DetectInPatches()
   std::vector<std::vector<Box>> stack_boxes_;  // per cluster: boxes its stacks gave
