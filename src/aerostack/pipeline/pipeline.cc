@@ -278,9 +278,10 @@ void Pipeline::SearchUncoveredMotion(const cv::Mat& gray, FrameResult* result) {
   patches_.insert(patches_.end(), uncovered_patches_.begin(), uncovered_patches_.end());
 }
 
-void Pipeline::Process(const cv::Mat& gray, FrameResult* result) {
+void Pipeline::Process(const cv::Mat& gray, FrameResult* result, double time_s) {
   AEROSTACK_CHECK(gray.type() == CV_8UC1);
   result->frame = frame_index_++;
+  result->time_s = time_s >= 0 ? time_s : result->frame / config_.pipeline.fps;
   result->detections.clear();
   result->patches.clear();
   result->stacked_patches = 0;

@@ -130,6 +130,9 @@ struct PatchInfo {
 
 struct FrameResult {
   int frame = 0;
+  // Seconds since the first frame: the frame's timestamp when the caller
+  // gives one (Process), else frame / pipeline.fps.
+  double time_s = 0;
   MotionFrame motion;
   std::vector<Detection> detections;   // final, image coordinates
   std::vector<PatchInfo> patches;      // what detection ran on
@@ -141,8 +144,9 @@ class Pipeline {
   // Throws aerostack::Error for invalid options or an unreadable model.
   explicit Pipeline(const PipelineConfig& config);
   ~Pipeline();
-  // Processes the next frame (CV_8UC1, constant size).
-  void Process(const cv::Mat& gray, FrameResult* result);
+  // Processes the next frame (CV_8UC1, constant size). `time_s` is its
+  // timestamp in seconds since the first frame; < 0 = frame / pipeline.fps.
+  void Process(const cv::Mat& gray, FrameResult* result, double time_s = -1);
   void Reset();
 
   const StageTimes& stage_times() const { return times_; }
