@@ -1,5 +1,6 @@
 add_executable(aerostack
   main.cc
+  input_parameters.cc
   option_sets.cc
   pipeline_flags.cc
   run_report.cc

@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include "aerostack/cli/command_registry.h"
+#include "aerostack/cli/input_parameters.h"
 #include "aerostack/cli/pipeline_flags.h"
 #include "aerostack/cli/run_report.h"
 #include "aerostack/evaluation/moving_filter.h"
@@ -74,9 +75,7 @@ CommandRun SetUp(CLI::App* sub) {
       LogWarning("no --out, --json or --video given: detections are only counted");
     }
 
-    if (options.input.fps <= 0 && !f->pipeline.fps && source->fps() > 0) {
-      options.pipeline.pipeline.fps = source->fps();
-    }
+    ResolveInputParameters(f->input, *source, f->pipeline, &options);
 
     std::optional<GroundTruth> gt;
     std::string gt_path = f->gt;
@@ -93,7 +92,6 @@ CommandRun SetUp(CLI::App* sub) {
         std::erase_if(gt->objects, [](const GtObject& o) { return o.frame < 0; });
       }
     }
-    if (source->sidecar_dir()) ApplySimulatedScene(*source->sidecar_dir(), f->pipeline, &options);
     std::optional<MovingFilterOptions> moving;
     if (f->gt_moving_kmh) {
       if (!gt) throw Error("--gt-moving-kmh needs ground truth (--gt)");

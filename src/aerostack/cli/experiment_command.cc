@@ -13,6 +13,7 @@
 #include <fmt/core.h>
 
 #include "aerostack/cli/command_registry.h"
+#include "aerostack/cli/input_parameters.h"
 #include "aerostack/cli/option_sets.h"
 #include "aerostack/evaluation/experiment.h"
 #include "aerostack/evaluation/experiment_runner.h"
@@ -122,22 +123,32 @@ CommandRun SetUp(CLI::App* sub) {
     const auto run_cell = [&](const Cell& cell) {
       CellOptions o;
       const auto sets = o.Sets();
+      // 0 (outside the key's range) marks "not set", as in ApplyPipelineFlags.
+      double& gsd = o.all.pipeline.pipeline.gsd_m_per_px;
+      const double default_gsd = gsd;
+      gsd = 0;
       if (!ex.base_config.empty()) ApplyConfigFile(ex.base_config, sets);
       const PreparedSequence& seq = sequences[cell.sequence];
-      if (seq.gsd > 0) o.all.pipeline.pipeline.gsd_m_per_px = seq.gsd;
+      if (seq.gsd > 0) gsd = seq.gsd;
       if (seq.fps > 0) o.all.pipeline.pipeline.fps = seq.fps;
       for (const auto& a : cell.assignments) {
         if (a.key.rfind("simulation.", 0) == 0) continue;  // applied when the sequence was made
         ApplyAssignment(a.key + "=" + a.value, sets);
       }
+      o.all.gsd_given = gsd != 0;
+      if (!o.all.gsd_given) gsd = default_gsd;
       // Cells run in parallel; each pipeline stays on one thread.
       o.all.pipeline.pipeline.threads = 1;
       o.all.Check();
       auto source = FrameSource::Open(seq.input, o.all.input);
+      if (seq.gsd <= 0) ResolveInputParameters(seq.input, *source, PipelineFlags{}, &o.all);
       RunOutputs outputs;
       outputs.progress = false;
       const PipelineRunSummary run = RunPipeline(o.all.pipeline, source.get(), outputs);
-      return EvaluateSequence(o.all.evaluation, gts.at(seq.gt), run.frames_out).result;
+      const cv::Size size = source->frame_size();
+      return EvaluateSequence(o.all.evaluation, gts.at(seq.gt), run.frames_out, false,
+                              Box{0, 0, double(size.width), double(size.height)})
+          .result;
     };
     RunnerOptions runner;
     if (f->threads) runner.threads = *f->threads;

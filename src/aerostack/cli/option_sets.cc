@@ -6,6 +6,7 @@ AllOptions::AllOptions() {
   sets_.push_back(BindOptions(&input));
   for (auto& set : BindOptionSets(&pipeline)) sets_.push_back(std::move(set));
   sets_.push_back(BindOptions(&evaluation));
+  sets_.push_back(BindOptions(&gsd_estimate));
 }
 
 std::vector<OptionSet*> AllOptions::Sets() {
@@ -18,6 +19,7 @@ void AllOptions::Check() const {
   input.Check();
   pipeline.Check();
   evaluation.Check();
+  gsd_estimate.Check();
 }
 
 }  // namespace aerostack::cli

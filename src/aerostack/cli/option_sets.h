@@ -8,6 +8,7 @@
 
 #include "aerostack/evaluation/metrics.h"
 #include "aerostack/io/frame_source.h"
+#include "aerostack/pipeline/gsd_estimate.h"
 #include "aerostack/pipeline/pipeline.h"
 #include "aerostack/util/options.h"
 
@@ -22,6 +23,10 @@ class AllOptions {
   FrameSourceOptions input;
   PipelineConfig pipeline;
   EvaluationOptions evaluation;
+  GsdEstimateOptions gsd_estimate;
+  // pipeline.gsd_m_per_px was set by the user (--gsd, a config file, --set)
+  // or by the input (a simulated scene); otherwise it is estimated.
+  bool gsd_given = false;
 
   // Option sets bound to the fields above (valid while *this lives).
   std::vector<OptionSet*> Sets();

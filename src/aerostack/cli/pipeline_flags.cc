@@ -16,13 +16,19 @@ void AddPipelineFlags(CLI::App* app, PipelineFlags* f) {
   app->add_option("--stack-size", f->stack_size, "stack area WIDTHxLENGTH in px (e.g. 100x300)");
   app->add_option("--hmin", f->h_min, "minimum stack height H_min before a stack replaces a ROI");
   app->add_option("--height", f->height, "circular buffer size H (stack height)");
-  app->add_option("--gsd", f->gsd, "ground sampling distance of the input, m/px");
+  app->add_option("--gsd", f->gsd,
+                  "ground sampling distance of the input, m/px, or auto (estimated from the "
+                  "footage; the default unless the input or the config states it)");
   app->add_option("--fps", f->fps, "frame rate of the input, Hz");
   app->add_option("--threads", f->threads, "worker threads (0 = all cores)");
 }
 
 void ApplyPipelineFlags(const PipelineFlags& f, AllOptions* o) {
   const auto sets = o->Sets();
+  // 0 (outside the key's range) marks "not set": any assignment replaces it.
+  double& gsd = o->pipeline.pipeline.gsd_m_per_px;
+  const double default_gsd = gsd;
+  gsd = 0;
   if (!f.config_path.empty()) ApplyConfigFile(f.config_path, sets);
   for (const auto& a : f.assignments) ApplyAssignment(a, sets);
   const auto set = [&](const char* key, const std::string& value) {
@@ -42,7 +48,9 @@ void ApplyPipelineFlags(const PipelineFlags& f, AllOptions* o) {
   }
   if (f.h_min) set("stacking.h_min", std::to_string(*f.h_min));
   if (f.height) set("stacking.height", std::to_string(*f.height));
-  if (f.gsd) set("pipeline.gsd_m_per_px", std::to_string(*f.gsd));
+  if (f.gsd && *f.gsd != "auto") set("pipeline.gsd_m_per_px", *f.gsd);
+  o->gsd_given = gsd != 0 && !(f.gsd && *f.gsd == "auto");
+  if (gsd == 0 || !o->gsd_given) gsd = default_gsd;
   if (f.fps) {
     set("pipeline.fps", std::to_string(*f.fps));
     set("input.fps", std::to_string(*f.fps));

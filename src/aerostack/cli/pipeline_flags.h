@@ -18,12 +18,15 @@ struct PipelineFlags {
   std::vector<std::string> assignments;
   std::string method, stacking, init, stack_size;
   std::optional<int> h_min, height, threads;
-  std::optional<double> gsd, fps;
+  std::optional<std::string> gsd;  // m/px, or "auto"
+  std::optional<double> fps;
 };
 
 void AddPipelineFlags(CLI::App* app, PipelineFlags* flags);
-// Applies the flags onto `options` and validates the result. Throws
-// aerostack::Error naming the offending flag or key.
+// Applies the flags onto `options` and validates the result; sets
+// options->gsd_given when the flags, the config file or --set give
+// pipeline.gsd_m_per_px (--gsd auto: never). Throws aerostack::Error naming
+// the offending flag or key.
 void ApplyPipelineFlags(const PipelineFlags& flags, AllOptions* options);
 
 }  // namespace aerostack::cli

@@ -67,8 +67,12 @@ void ApplySimulatedScene(const std::string& dir, const PipelineFlags& flags, All
   }
   const auto* sim = t["simulation"].as_table();
   if (sim == nullptr) return;
-  if (!flags.gsd) {
-    if (auto gsd = (*sim)["gsd_m_per_px"].value<double>()) options->pipeline.pipeline.gsd_m_per_px = *gsd;
+  const bool gsd_auto = flags.gsd && *flags.gsd == "auto";
+  if (!options->gsd_given && !gsd_auto) {
+    if (auto gsd = (*sim)["gsd_m_per_px"].value<double>()) {
+      options->pipeline.pipeline.gsd_m_per_px = *gsd;
+      options->gsd_given = true;
+    }
   }
   if (!flags.fps) {
     if (auto fps = (*sim)["fps"].value<double>()) options->pipeline.pipeline.fps = *fps;

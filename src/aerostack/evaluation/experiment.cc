@@ -301,7 +301,8 @@ TableSpec ParseTable(const toml::table& t, const std::string& name, const Experi
 
 const std::vector<std::string>& MetricNames() {
   static const std::vector<std::string> names = {
-      "tp", "fp", "fn", "precision", "recall", "f_score", "n_moda", "n_modp", "merged"};
+      "tp",     "fp",    "fn",        "precision", "recall", "f_score",        "n_moda",
+      "n_modp", "merged", "split", "border_fp", "frames", "boxes_per_frame"};
   return names;
 }
 

@@ -69,6 +69,9 @@ void EvaluationOptions::DescribeFields(OptionSet* set) {
   set->Add("last_frame", &last_frame,
            "last evaluated frame (0-based, inclusive); -1 = the last ground-truth frame",
            Range{-1, 1e9});
+  set->Add("border_px", &border_px,
+           "false positives this close to the image border are also counted as border FPs, px",
+           Range{0.0, 1e6});
 }
 
 void EvaluationOptions::Check() const {
@@ -88,7 +91,7 @@ double FrameMatch::iou_sum() const {
 double FrameMatch::modp() const { return matches.empty() ? 0.0 : iou_sum() / matches.size(); }
 
 FrameMatch MatchFrame(const EvaluationOptions& options, int frame, const std::vector<GtObject>& gt,
-                      const std::vector<Box>& detections) {
+                      const std::vector<Box>& detections, const Box& image) {
   options.Check();
   FrameMatch out;
   out.frame = frame;
@@ -130,6 +133,22 @@ FrameMatch MatchFrame(const EvaluationOptions& options, int frame, const std::ve
   for (int c = 0; c < cols; ++c) {
     if (GtCentresInside(detections[c], gt).size() >= 2) out.merged.push_back(c);
   }
+  for (int r = 0; r < rows; ++r) {
+    const Box& g = gt[cared[r]].box;
+    const auto inside = std::count_if(detections.begin(), detections.end(),
+                                      [&](const Box& d) { return g.Contains(d.center()); });
+    if (inside >= 2) out.split.push_back(cared[r]);
+  }
+  if (image.area() > 0) {
+    const double b = options.border_px;
+    for (int c : out.false_positives) {
+      const Box& d = detections[c];
+      if (d.x <= image.x + b || d.y <= image.y + b || d.right() >= image.right() - b ||
+          d.bottom() >= image.bottom() - b) {
+        out.border_false_positives.push_back(c);
+      }
+    }
+  }
   return out;
 }
 
@@ -163,6 +182,8 @@ void EvaluationAccumulator::Add(const FrameMatch& frame) {
   fn_ += frame.fn();
   excused_ += static_cast<long long>(frame.excused.size());
   merged_ += static_cast<long long>(frame.merged.size());
+  split_ += static_cast<long long>(frame.split.size());
+  border_fp_ += static_cast<long long>(frame.border_false_positives.size());
   ++frames_;
   if (!frame.matches.empty()) {
     ++frames_with_matches_;
@@ -176,6 +197,8 @@ void EvaluationAccumulator::Merge(const EvaluationAccumulator& other) {
   fn_ += other.fn_;
   excused_ += other.excused_;
   merged_ += other.merged_;
+  split_ += other.split_;
+  border_fp_ += other.border_fp_;
   frames_ += other.frames_;
   frames_with_matches_ += other.frames_with_matches_;
   modp_sum_ += other.modp_sum_;
@@ -188,6 +211,8 @@ EvaluationResult EvaluationAccumulator::Result(ModpConvention convention) const 
   r.fn = fn_;
   r.dnc_excused = excused_;
   r.merged = merged_;
+  r.split = split_;
+  r.border_fp = border_fp_;
   r.frames = frames_;
   r.frames_with_matches = frames_with_matches_;
   r.precision = Precision(tp_, fp_);

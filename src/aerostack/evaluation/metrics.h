@@ -17,7 +17,14 @@
 //    y <= cy < y+h), whether it is mapped or not. It counts vehicles that
 //    segmentation or the detector fused into one box (overtaking, queues);
 //    one merged box usually costs one TP and adds one FN per extra vehicle.
-//    Not a paper metric [issue 6]; it is independent of the matching.
+//    Not a paper metric; it is independent of the matching.
+//  * A non-DCO GT object is *split* when the centres of two or more
+//    detections lie in its box (Box::Contains): one vehicle seen as two
+//    boxes (body and attached shadow, two motion clusters); at most one can
+//    be its TP. Not a paper metric; independent of the matching.
+//  * A FP is a *border* FP when its box comes within border_px of the image
+//    (when the caller gives the image's size): content entering the view,
+//    registration error at the edges, vehicles cut by the border.
 // Over a sequence (or pooled over sequences, summing counts and frames):
 //  * P = TP/(TP+FP), R = TP/(TP+FN), f = 2PR/(P+R)   (micro-averaged)
 //  * N-MODA = 1 - (FP+FN)/(TP+FN)   (c_m = c_f = 1; TP+FN = sum_t N_G(t))
@@ -75,6 +82,9 @@ struct EvaluationOptions {
   // ground truth's annotated range. last_frame = -1: up to the last GT frame.
   int first_frame = 0;
   int last_frame = -1;
+  // FPs this close to the image border count as border FPs, px (2: a box
+  // clipped to the frame by the pipeline, with a pixel of slack).
+  double border_px = 2.0;
 
   void DescribeFields(OptionSet* set);
   void Check() const;
@@ -97,6 +107,8 @@ struct FrameMatch {
   std::vector<int> false_positives;  // FPs
   std::vector<int> excused;          // unmapped detections overlapping a DCO
   std::vector<int> merged;           // detections holding >= 2 non-DCO GT centres
+  std::vector<int> split;            // non-DCO GT objects holding >= 2 detection centres
+  std::vector<int> border_false_positives;  // FPs near the image border (image given)
 
   int tp() const { return static_cast<int>(matches.size()); }
   int fn() const { return static_cast<int>(missed_gt.size()); }
@@ -110,10 +122,11 @@ struct FrameMatch {
 // (Box::Contains); two or more make `box` a merged detection.
 std::vector<int> GtCentresInside(const Box& box, const std::vector<GtObject>& gt);
 
-// Matches one frame. `gt` holds every GT object of the frame, DCOs included.
+// Matches one frame. `gt` holds every GT object of the frame, DCOs included;
+// `image` is the frame's rectangle (empty: border FPs are not counted).
 // Throws aerostack::Error if the options are invalid.
 FrameMatch MatchFrame(const EvaluationOptions& options, int frame, const std::vector<GtObject>& gt,
-                      const std::vector<Box>& detections);
+                      const std::vector<Box>& detections, const Box& image = {});
 
 // Metric formulas on counts (see the header comment for empty denominators).
 double Precision(long long tp, long long fp);
@@ -125,6 +138,8 @@ struct EvaluationResult {
   long long tp = 0, fp = 0, fn = 0;
   long long dnc_excused = 0;          // unmapped detections excused by a DCO
   long long merged = 0;               // merged detections (see the header comment)
+  long long split = 0;                // split GT objects (see the header comment)
+  long long border_fp = 0;            // FPs near the image border (see the header comment)
   long long frames = 0;               // evaluated frames
   long long frames_with_matches = 0;  // frames with >= 1 mapped pair
   double precision = 1.0, recall = 1.0, f_score = 0.0, n_moda = 1.0;
@@ -143,7 +158,8 @@ class EvaluationAccumulator {
   EvaluationResult Result(ModpConvention convention) const;
 
  private:
-  long long tp_ = 0, fp_ = 0, fn_ = 0, excused_ = 0, merged_ = 0, frames_ = 0;
+  long long tp_ = 0, fp_ = 0, fn_ = 0, excused_ = 0, merged_ = 0, split_ = 0, border_fp_ = 0;
+  long long frames_ = 0;
   long long frames_with_matches_ = 0;
   double modp_sum_ = 0.0;  // sum of MODP(t) over frames with matches
 };

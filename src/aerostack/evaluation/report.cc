@@ -42,6 +42,7 @@ std::string FormatResultTable(const std::vector<ResultColumn>& columns) {
       {"frames", count(&EvaluationResult::frames)},
       {"DNC-excused", count(&EvaluationResult::dnc_excused)},
       {"merged", count(&EvaluationResult::merged)},
+      {"split", count(&EvaluationResult::split)},
   };
   size_t label_width = 7;  // "Measure"
   for (const Row& r : rows) label_width = std::max(label_width, r.label.size());
@@ -78,6 +79,8 @@ nlohmann::json ResultToJson(const EvaluationResult& r) {
           {"n_modp_clear", r.n_modp_clear},
           {"dnc_excused", r.dnc_excused},
           {"merged", r.merged},
+          {"split", r.split},
+          {"border_fp", r.border_fp},
           {"frames", r.frames},
           {"frames_with_matches", r.frames_with_matches}};
 }

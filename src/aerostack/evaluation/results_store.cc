@@ -98,6 +98,12 @@ ParsedResults ParseResults(const std::string& text, const std::string& path,
   return out;
 }
 
+// Every detection in the scored frames: TPs, FPs and those excused by a
+// do-not-care object.
+double BoxesPerFrame(const EvaluationResult& r) {
+  return r.frames > 0 ? static_cast<double>(r.tp + r.fp + r.dnc_excused) / r.frames : 0.0;
+}
+
 }  // namespace
 
 std::vector<StoredRow> ReadResults(const std::string& path,
@@ -119,6 +125,10 @@ void PooledMetrics::Add(const StoredRow& row) {
   fp += get("fp");
   fn += get("fn");
   merged += get("merged");
+  split += get("split");
+  border_fp += get("border_fp");
+  frames += get("frames");
+  boxes += get("boxes_per_frame") * get("frames");
   n_modp_sum += get("n_modp");
   ++rows;
 }
@@ -131,6 +141,10 @@ double PooledMetrics::Value(const std::string& metric) const {
   if (metric == "fp") return fp;
   if (metric == "fn") return fn;
   if (metric == "merged") return merged;
+  if (metric == "split") return split;
+  if (metric == "border_fp") return border_fp;
+  if (metric == "frames") return frames;
+  if (metric == "boxes_per_frame") return frames > 0 ? boxes / frames : 0.0;
   if (metric == "precision") return Precision(itp, ifp);
   if (metric == "recall") return Recall(itp, ifn);
   if (metric == "f_score") return FScore(Precision(itp, ifp), Recall(itp, ifn));
@@ -222,14 +236,19 @@ void ResultsStore::Append(const Cell& cell, const EvaluationResult& r, double se
                  {"n_moda", r.n_moda},
                  {"n_modp", r.n_modp},
                  {"merged", static_cast<double>(r.merged)},
+                 {"split", static_cast<double>(r.split)},
+                 {"border_fp", static_cast<double>(r.border_fp)},
+                 {"frames", static_cast<double>(r.frames)},
+                 {"boxes_per_frame", BoxesPerFrame(r)},
                  {"seconds", seconds}};
   std::string line = CsvField(row.cell) + "," + CsvField(row.sequence);
   for (const auto& l : row.labels) {
     line += ',';
     line += CsvField(l);
   }
-  line += fmt::format(",{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.3f}\n", r.tp, r.fp, r.fn,
-                      r.precision, r.recall, r.f_score, r.n_moda, r.n_modp, r.merged, seconds);
+  line += fmt::format(",{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{},{:.6f},{:.3f}\n",
+                      r.tp, r.fp, r.fn, r.precision, r.recall, r.f_score, r.n_moda, r.n_modp,
+                      r.merged, r.split, r.border_fp, r.frames, BoxesPerFrame(r), seconds);
   std::lock_guard<std::mutex> lock(mutex_);
   WriteAll(fd_, line, path_);
   done_.insert(row.cell);

@@ -66,7 +66,8 @@ std::vector<StoredRow> ReadResults(const std::string& path,
 // (micro-averaged); n_modp the mean of the rows' values. A row without a
 // merged column (hand-made rows) adds 0.
 struct PooledMetrics {
-  double tp = 0, fp = 0, fn = 0, merged = 0, n_modp_sum = 0;
+  double tp = 0, fp = 0, fn = 0, merged = 0, split = 0, border_fp = 0, frames = 0, boxes = 0;
+  double n_modp_sum = 0;
   int rows = 0;
   void Add(const StoredRow& row);
   // `metric` is one of MetricNames(); NaN without rows.

@@ -14,7 +14,8 @@ namespace aerostack {
 namespace {
 
 bool IsCount(const std::string& metric) {
-  return metric == "tp" || metric == "fp" || metric == "fn" || metric == "merged";
+  return metric == "tp" || metric == "fp" || metric == "fn" || metric == "merged" ||
+         metric == "split" || metric == "border_fp" || metric == "frames";
 }
 
 double ValueOf(const StoredRow& row, const std::string& metric) {
@@ -58,7 +59,8 @@ std::string Join(const std::vector<std::string>& parts) {
 }  // namespace
 
 bool HigherIsBetter(const std::string& metric) {
-  return metric != "fp" && metric != "fn" && metric != "merged";
+  return metric != "fp" && metric != "fn" && metric != "merged" && metric != "split" &&
+         metric != "border_fp" && metric != "boxes_per_frame";
 }
 
 ResultsTable BuildResultsTable(const Experiment& experiment, const TableSpec& spec,

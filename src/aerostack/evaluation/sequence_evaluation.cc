@@ -8,7 +8,7 @@ namespace aerostack {
 
 SequenceEvaluation EvaluateSequence(const EvaluationOptions& options, const GroundTruth& gt,
                                     const std::vector<FrameDetections>& detections,
-                                    bool keep_frames) {
+                                    bool keep_frames, const Box& image) {
   options.Check();
   SequenceEvaluation out;
   const std::map<int, std::vector<GtObject>> gt_by_frame = gt.ByFrame();
@@ -40,7 +40,7 @@ SequenceEvaluation EvaluateSequence(const EvaluationOptions& options, const Grou
     const auto g = gt_by_frame.find(f);
     const auto d = det_by_frame.find(f);
     FrameMatch match = MatchFrame(options, f, g == gt_by_frame.end() ? no_gt : g->second,
-                                  d == det_by_frame.end() ? no_det : d->second);
+                                  d == det_by_frame.end() ? no_det : d->second, image);
     out.accumulator.Add(match);
     if (keep_frames) out.frames.push_back(std::move(match));
   }

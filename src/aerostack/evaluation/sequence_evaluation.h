@@ -36,9 +36,10 @@ struct SequenceEvaluation {
 };
 
 // Throws aerostack::Error for invalid options. `detections` may list frames
-// in any order; a frame listed twice has its detections merged.
+// in any order; a frame listed twice has its detections merged. `image`: the
+// frames' rectangle, for border FPs (empty: not counted).
 SequenceEvaluation EvaluateSequence(const EvaluationOptions& options, const GroundTruth& gt,
                                     const std::vector<FrameDetections>& detections,
-                                    bool keep_frames = false);
+                                    bool keep_frames = false, const Box& image = {});
 
 }  // namespace aerostack

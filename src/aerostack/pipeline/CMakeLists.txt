@@ -1,5 +1,6 @@
 aerostack_add_library(NAME pipeline
-  SOURCES baseline_diff.cc pipeline.cc runner.cc uncovered_motion.cc
+  SOURCES baseline_diff.cc gsd_estimate.cc pipeline.cc runner.cc uncovered_motion.cc
+          working_scale.cc
   DEPS aerostack_stacking aerostack_detection aerostack_motion aerostack_io opencv_videoio
        Threads::Threads)
 
@@ -11,3 +12,5 @@ aerostack_add_test(NAME pipeline/baseline_diff_test SOURCES baseline_diff_test.c
   DEPS aerostack_pipeline)
 aerostack_add_test(NAME pipeline/fault_recovery_test SOURCES fault_recovery_test.cc
   DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation LABELS slow)
+aerostack_add_test(NAME pipeline/working_scale_test SOURCES working_scale_test.cc
+  DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation)

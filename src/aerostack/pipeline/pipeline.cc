@@ -4,9 +4,11 @@
 #include <cmath>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "aerostack/detection/roi_patch.h"
 #include "aerostack/pipeline/uncovered_motion.h"
+#include "aerostack/pipeline/working_scale.h"
 #include "aerostack/stacking/streak_filter.h"
 #include "aerostack/util/options.h"
 
@@ -75,6 +77,10 @@ void PipelineOptions::DescribeFields(OptionSet* set) {
   set->Add("gsd_m_per_px", &gsd_m_per_px, "ground sampling distance of the input (m/px)",
            Range{0.01, 10.0});
   set->Add("fps", &fps, "frame rate of the input (Hz)", Range{1.0, 1000.0});
+  set->Add("working_gsd_m_per_px", &working_gsd_m_per_px,
+           "input finer than this GSD is resampled to it before detection and the results "
+           "mapped back, m/px (0 = never)",
+           Range{0.0, 10.0});
   set->Add("threads", &threads, "worker threads; 0 = all cores", Range{0, 256});
 }
 
@@ -86,7 +92,7 @@ namespace {
 // mode, so the user sets each of them once.
 PipelineConfig Resolve(PipelineConfig c) {
   c.pipeline.Check();
-  const double gsd = c.pipeline.gsd_m_per_px;
+  const double gsd = WorkingGsd(c.pipeline);
   c.segmentation.gsd_m_per_px = gsd;
   c.detector.gsd_m_per_px = gsd;
   c.stacking.gsd_m_per_px = gsd;
@@ -184,7 +190,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(Resolve(config)) {
   // OpenCV's pool is process-wide; the last pipeline constructed sets it.
   cv::setNumThreads(p.threads > 0 ? p.threads : cv::getNumberOfCPUs());
   motion_ = std::make_unique<MotionDetector>(config_.registration, config_.motion,
-                                             p.gsd_m_per_px, p.fps);
+                                             WorkingGsd(p), p.fps);
   switch (p.method) {
     case DetectionMethod::kSegmentation:
       detector_ = std::make_unique<Segmenter>(config_.segmentation);
@@ -193,7 +199,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(Resolve(config)) {
       detector_ = std::make_unique<VehicleDetector>(config_.detector);
       break;
     case DetectionMethod::kBaselineDiff:
-      baseline_ = std::make_unique<BaselineDiffDetector>(config_.baseline_diff, p.gsd_m_per_px);
+      baseline_ = std::make_unique<BaselineDiffDetector>(config_.baseline_diff, WorkingGsd(p));
       break;
   }
   if (p.stacking != StackingMode::kOff && detector_) {
@@ -219,7 +225,7 @@ void Pipeline::DetectInPatches(const std::vector<const SearchPatch*>& patches,
       detector_->Detect(*patches[i], &boxes_[i]);
     }
   });
-  const double radius_px = config_.pipeline.stack_master_radius_m / config_.pipeline.gsd_m_per_px;
+  const double radius_px = config_.pipeline.stack_master_radius_m / WorkingGsd(config_.pipeline);
   detection_begin_.clear();
   for (size_t i = 0; i < patches.size(); ++i) {
     if (radius_px > 0) KeepBoxNearestMaster(*patches[i], radius_px, &boxes_[i]);
@@ -282,6 +288,24 @@ void Pipeline::Process(const cv::Mat& gray, FrameResult* result, double time_s) 
   AEROSTACK_CHECK(gray.type() == CV_8UC1);
   result->frame = frame_index_++;
   result->time_s = time_s >= 0 ? time_s : result->frame / config_.pipeline.fps;
+  const double scale = WorkingScale(config_.pipeline);
+  if (scale >= 1) {
+    working_view_ = gray;
+    ProcessAtWorkingScale(gray, result);
+    return;
+  }
+  Stopwatch watch;
+  const cv::Size size(std::max(1, static_cast<int>(std::lround(gray.cols * scale))),
+                      std::max(1, static_cast<int>(std::lround(gray.rows * scale))));
+  cv::resize(gray, working_frame_, size, 0, 0, cv::INTER_AREA);
+  times_.Add("resample", watch.ElapsedMs());
+  working_view_ = working_frame_;
+  ProcessAtWorkingScale(working_frame_, result);
+  working_motion_ = result->motion;
+  MapToInput(double(gray.cols) / size.width, double(gray.rows) / size.height, result);
+}
+
+void Pipeline::ProcessAtWorkingScale(const cv::Mat& gray, FrameResult* result) {
   result->detections.clear();
   result->patches.clear();
   result->stacked_patches = 0;

@@ -92,6 +92,12 @@ struct PipelineOptions {
   // in metres or km/h is converted with these.
   double gsd_m_per_px = 0.3;
   double fps = 25.0;
+  // Input finer than this is resampled to it before any stage runs, and the
+  // results are mapped back (working_scale.h), m/px; 0 = never resample.
+  // 0.25 m/px: cars ~18 px long, the size the stages are designed for (the
+  // paper's footage is 0.3 m/px, the detector model 0.3) with a little more
+  // detail for the segmentation [GUESS].
+  double working_gsd_m_per_px = 0.25;
   // Worker threads for per-patch detection and OpenCV; 0 = all cores.
   int threads = 0;
   void DescribeFields(OptionSet* set);
@@ -149,12 +155,20 @@ class Pipeline {
   void Process(const cv::Mat& gray, FrameResult* result, double time_s = -1);
   void Reset();
 
+  // The frame the stages saw last (the input, or its resampled copy at the
+  // working scale) and its motion in those coordinates: what the stacks'
+  // coordinates refer to.
+  const cv::Mat& working_frame() const { return working_view_; }
+  const MotionFrame& working_motion() const { return working_motion_; }
+
   const StageTimes& stage_times() const { return times_; }
   const StackManager* stacks() const { return stacks_.get(); }
   StackManager* mutable_stacks() { return stacks_.get(); }  // nullptr when stacking is off
   const PipelineConfig& config() const { return config_; }
 
  private:
+  // Process() at the working scale: every coordinate in *result is of `gray`.
+  void ProcessAtWorkingScale(const cv::Mat& gray, FrameResult* result);
   // Appends the detections of `patches` to *out; detection_begin_[i] is
   // where patch i's start (one entry more than patches: the end).
   void DetectInPatches(const std::vector<const SearchPatch*>& patches, std::vector<Detection>* out);
@@ -173,6 +187,9 @@ class Pipeline {
   std::unique_ptr<BaselineDiffDetector> baseline_;
   StageTimes times_;
   int frame_index_ = 0;
+  cv::Mat working_frame_;       // the resampled input (working scale < 1)
+  cv::Mat working_view_;        // see working_frame()
+  MotionFrame working_motion_;  // see working_motion(); filled when resampling
   // Per-frame buffers, kept alive across frames.
   std::vector<SearchPatch> roi_patches_;      // one per motion cluster, reused
   std::vector<SearchPatch> stack_patches_;    // suitable stacks of this frame

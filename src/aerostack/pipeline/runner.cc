@@ -100,8 +100,9 @@ bool ShouldDump(const RunOutputs& o, int frame) {
 
 // Fig. 1/5 views of the masters whose stacks served as patches this frame;
 // if none did, of the three tallest stacks.
-void DumpStacks(const cv::Mat& gray, const FrameResult& result, const std::string& dir,
-                StackManager* stacks) {
+// `gray` and `motion` at the working scale (Pipeline::working_frame()).
+void DumpStacks(const cv::Mat& gray, const MotionFrame& motion, const FrameResult& result,
+                const std::string& dir, StackManager* stacks) {
   if (stacks == nullptr) return;
   std::vector<int> ids;
   for (const auto& p : result.patches)
@@ -118,7 +119,7 @@ void DumpStacks(const cv::Mat& gray, const FrameResult& result, const std::strin
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   cv::Mat view;
   for (int id : ids) {
-    if (RenderStackView(gray, result.motion, id, 3, stacks, &view)) {
+    if (RenderStackView(gray, motion, id, 3, stacks, &view)) {
       cv::imwrite(fmt::format("{}/stack_{:06d}_master{}.png", dir, result.frame, id), view);
     }
   }
@@ -225,7 +226,9 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
         cv::imwrite(fmt::format("{}/motion_{:06d}.png", outputs.dump_motion_dir, result.frame), canvas);
       }
       if (!outputs.dump_stacks_dir.empty() && ShouldDump(outputs, result.frame)) {
-        DumpStacks(frame, result, outputs.dump_stacks_dir, pipeline.mutable_stacks());
+        const bool resampled = pipeline.working_frame().data != frame.data;
+        DumpStacks(pipeline.working_frame(), resampled ? pipeline.working_motion() : result.motion,
+                   result, outputs.dump_stacks_dir, pipeline.mutable_stacks());
       }
       summary.output_ms += out.ElapsedMs();
       ++summary.frames;
