@@ -20,12 +20,10 @@
 #include <vector>
 
 #include "aerostack/cli/command_registry.h"
-#include "aerostack/evaluation/detection_files.h"
-#include "aerostack/evaluation/merge_speed.h"
+#include "aerostack/evaluation/eval_report.h"
 #include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/score_sweep.h"
-#include "aerostack/evaluation/sequence_evaluation.h"
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/io/homography_io.h"
 #include "aerostack/util/atomic_file.h"
@@ -120,90 +118,21 @@ int RunEval(const EvalState& s) {
   if (!(s.target_recall > 0 && s.target_recall <= 1)) {
     throw Error(fmt::format("--target-recall {}: must be in (0, 1]", s.target_recall));
   }
-  const std::vector<std::string> names = ColumnNames(s);
-  std::vector<ResultColumn> columns;
-  nlohmann::json json_columns = nlohmann::json::array();
-  std::vector<double> speed_edges;
+  EvalReportRequest request;
+  request.gt_path = s.gt;
+  request.det_paths = s.det;
+  request.names = ColumnNames(s);
+  request.one_based = s.one_based;
   if (!s.merged_by_speed.empty()) {
-    speed_edges = ParseThresholdList(s.merged_by_speed, "--merged-by-speed");
+    request.speed_edges = ParseThresholdList(s.merged_by_speed, "--merged-by-speed");
   }
-  std::vector<std::string> speed_lines;
-  for (size_t i = 0; i < s.det.size(); ++i) {
-    const std::vector<FrameDetections> detections = ReadDetectionsFile(s.det[i], s.one_based);
-    const SequenceEvaluation e = EvaluateSequence(options, gt, detections);
-    if (e.detections_outside_gt > 0) {
-      LogWarning(
-          "{}: {} detections on {} frames outside the ground truth's frames {}..{} were not "
-          "scored (wrong file pair, or a 0/1-based frame mix-up? see --one-based)",
-          s.det[i], e.detections_outside_gt, e.detection_frames_outside_gt, e.gt_first_frame,
-          e.gt_last_frame);
-    }
-    if (e.result.frames == 0) LogWarning("{}: no frame was evaluated", s.det[i]);
-    columns.push_back({names[i], e.result});
-    nlohmann::json j = ResultToJson(e.result);
-    j["name"] = names[i];
-    j["det"] = s.det[i];
-    j["first_frame"] = e.first_frame;
-    j["last_frame"] = e.last_frame;
-    j["detections_outside_gt"] = e.detections_outside_gt;
-    if (!s.merged_by_speed.empty()) {
-      const MergeSpeedBins bins =
-          BinMergedBySpeed(options, gt, detections, speed_edges, s.merged_speed_window);
-      j["merged_by_speed"] = {{"edges_px_per_frame", bins.edges},
-                              {"counts", bins.counts},
-                              {"unknown", bins.unknown},
-                              {"window_frames", s.merged_speed_window}};
-      speed_lines.push_back(names[i] + ": " + FormatMergeSpeedBins(bins, s.merged_speed_window));
-    }
-    json_columns.push_back(std::move(j));
-  }
-  std::fputs(FormatResultTable(columns).c_str(), stdout);
-  for (const std::string& line : speed_lines) std::printf("%s\n", line.c_str());
-  if (!thresholds.empty()) {
-    const std::vector<FrameDetections> det = ReadDetectionsFile(s.det[0], s.one_based);
-    const std::vector<ScoreSweepRow> rows = SweepScoreThreshold(options, gt, det, thresholds);
-    std::printf("\nscore threshold sweep of %s (detections with score >= threshold):\n%s",
-                s.det[0].c_str(), FormatScoreSweep(rows).c_str());
-    nlohmann::json sweep = nlohmann::json::array();
-    for (const ScoreSweepRow& r : rows) {
-      nlohmann::json j = ResultToJson(r.result);
-      j["threshold"] = r.threshold;
-      j["detections_per_frame"] = r.detections_per_frame;
-      sweep.push_back(std::move(j));
-    }
-    json_columns[0]["score_sweep"] = std::move(sweep);
-    if (s.sweep_blocks > 0) {
-      const std::vector<FoldCalibration> folds = CalibrateThresholdTwoFold(
-          options, gt, det, thresholds, s.sweep_blocks, s.target_recall);
-      std::fputs(FormatFoldCalibration(folds, s.sweep_blocks, s.target_recall).c_str(), stdout);
-      nlohmann::json jf = nlohmann::json::array();
-      for (const FoldCalibration& c : folds) {
-        nlohmann::json j{{"fold", c.fold}, {"found", c.found}};
-        if (c.found) {
-          j["threshold"] = c.threshold;
-          j["calibration"] = ResultToJson(c.calibration);
-          j["held_out"] = ResultToJson(c.held_out);
-        }
-        jf.push_back(std::move(j));
-      }
-      json_columns[0]["folds"] = {{"block_frames", s.sweep_blocks},
-                                  {"target_recall", s.target_recall},
-                                  {"folds", std::move(jf)}};
-    }
-  }
-
-  if (!s.json.empty()) {
-    nlohmann::json out;
-    if (json_columns.size() == 1) {
-      out = json_columns[0];
-    } else {
-      out["columns"] = json_columns;
-    }
-    out["gt"] = s.gt;
-    out["iou_threshold"] = options.iou_threshold;
-    out["dnc_overlap"] = std::string(ToString(options.dnc_overlap));
-    WriteFileAtomically(s.json, out.dump(2) + "\n");
-  }
+  request.merged_speed_window = s.merged_speed_window;
+  request.thresholds = std::move(thresholds);
+  request.sweep_blocks = s.sweep_blocks;
+  request.target_recall = s.target_recall;
+  const EvalReport report = BuildEvalReport(options, gt, request);
+  std::fputs(report.text.c_str(), stdout);
+  if (!s.json.empty()) WriteFileAtomically(s.json, report.json.dump(2) + "\n");
   return 0;
 }
 

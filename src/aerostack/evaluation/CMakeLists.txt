@@ -1,7 +1,7 @@
 aerostack_add_library(NAME evaluation
   SOURCES hungarian.cc metrics.cc sequence_evaluation.cc report.cc gt_statistics.cc detection_files.cc
           experiment.cc results_store.cc results_table.cc experiment_runner.cc plot.cc
-          moving_filter.cc score_sweep.cc merge_speed.cc
+          moving_filter.cc score_sweep.cc merge_speed.cc eval_report.cc
   DEPS aerostack_io aerostack_geometry aerostack_util PkgConfig::TOMLPP nlohmann_json::nlohmann_json
        Threads::Threads)
 
