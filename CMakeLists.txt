@@ -63,6 +63,7 @@ foreach(stage simulation registration motion detection stacking evaluation pipel
     add_subdirectory(src/aerostack/${stage})
   endif()
 endforeach()
+add_subdirectory(src/aerostack/testing)  # test support, linked by tests and benchmarks only
 add_subdirectory(src/aerostack/cli)
 if(AEROSTACK_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

@@ -1,5 +1,5 @@
-// Motion detection accuracy on the simulator (issue 4 acceptance figures at
-// the issue's full length): per preset, the image-corner error of the
+// Motion detection accuracy on the simulator (the acceptance figures at
+// full length): per preset, the image-corner error of the
 // estimated against the exact homography (median, p99, max), unregistered
 // frames, motion-cluster recall of moving vehicles (>= 10 km/h, visibility
 // >= 0.5, moving >= 5 frames) and by speed band, spurious clusters per
@@ -15,7 +15,7 @@
 
 #include "aerostack/io/config.h"
 #include "aerostack/io/text_fields.h"
-#include "aerostack/motion/motion_acceptance.h"
+#include "aerostack/testing/motion_acceptance.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 

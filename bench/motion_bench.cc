@@ -1,5 +1,5 @@
-// Independent motion detection benchmark (paper Sec. 3.2; METHOD.md items 2-3;
-// issue 4): time per frame of MotionDetector (corners, pyramidal KLT forward
+// Independent motion detection benchmark (paper Sec. 3.2; METHOD.md items
+// 2-3): time per frame of MotionDetector (corners, pyramidal KLT forward
 // and backward, homography, motion vectors, clustering) with a per-step
 // breakdown, at each frame size, on one thread and on all cores; in the same
 // run and on the same frames a plain OpenCV baseline at the same feature
@@ -42,7 +42,7 @@
 #include "aerostack/io/frame_source.h"
 #include "aerostack/io/text_fields.h"
 #include "aerostack/motion/motion_detector.h"
-#include "aerostack/registration/synthetic_scene.h"
+#include "aerostack/testing/synthetic_scene.h"
 #include "aerostack/util/timer.h"
 
 namespace aerostack {

@@ -27,9 +27,9 @@
 #include <vector>
 
 #include "aerostack/detection/segmentation.h"
-#include "aerostack/detection/simulated_rois.h"
 #include "aerostack/io/text_fields.h"
 #include "aerostack/simulation/simulator.h"
+#include "aerostack/testing/simulated_rois.h"
 #include "aerostack/util/timer.h"
 
 namespace aerostack {

@@ -45,6 +45,7 @@
 #include "aerostack/stacking/stack_manager.h"
 #include "aerostack/stacking/streak_filter.h"
 #include "aerostack/stacking/temporal_median.h"
+#include "aerostack/testing/motion_frames.h"
 #include "aerostack/util/timer.h"
 
 namespace aerostack {
@@ -144,12 +145,7 @@ struct Scene {
       }
       cluster.velocity = v.speed * d;
       cluster.direction_rad = v.heading;
-      cluster.box = Pad(BoundingBox(points), 2.0);
-      cluster.oriented = OrientedBoundingBox(points, v.heading);
-      cluster.roi = cluster.oriented;
-      cluster.roi.length += 16;
-      cluster.roi.width += 6;
-      cluster.roi_box = cluster.roi.Hull();
+      testing::SetClusterGeometry(points, v.heading, 8, 3, &cluster);
       f.clusters.push_back(cluster);
     }
     return f;

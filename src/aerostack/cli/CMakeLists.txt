@@ -11,6 +11,10 @@ add_executable(aerostack
   simulate_command.cc
   stats_command.cc
   train_detector_command.cc
+  command_registry.h
+  option_sets.h
+  pipeline_flags.h
+  run_report.h
 )
 target_link_libraries(aerostack PRIVATE
   aerostack_pipeline aerostack_evaluation aerostack_simulation aerostack_detector_training

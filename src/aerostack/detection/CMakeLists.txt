@@ -1,17 +1,23 @@
 # Detection stage (paper Sec. 3.3): model-free segmentation and the ICF +
 # Real AdaBoost vehicle detector over upright search patches, plus the shared
-# post-processing. Links only the stages below it; motion/motion_types.h is a
-# header-only contract.
+# post-processing. Links only the stages below it and the contracts it shares
+# with motion (aerostack_motion_types) and stacking (aerostack_search_patch).
 #
+# The upright search patch (search_patch.h), which stacking fills and
+# detection searches: a target of its own, so stacking need not link detection.
+aerostack_add_library(NAME search_patch SOURCES search_patch.cc
+  DEPS aerostack_geometry aerostack_util opencv_core)
+
 # Sources: one per line, so both methods can append without conflicts.
 aerostack_add_library(NAME detection
   SOURCES
-    search_patch.cc
+    object_detector.h
     lbp_gradient.cc
     roi_patch.cc
     segmentation.cc
     postprocess.cc
-  DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc)
+  DEPS aerostack_search_patch aerostack_motion_types aerostack_io aerostack_geometry aerostack_util
+       opencv_core opencv_imgproc)
 
 # Tests: one aerostack_add_test per file.
 aerostack_add_test(NAME detection/roi_patch_test SOURCES roi_patch_test.cc DEPS aerostack_detection)
@@ -20,7 +26,7 @@ aerostack_add_test(NAME detection/segmentation_test SOURCES segmentation_test.cc
 aerostack_add_test(NAME detection/postprocess_test SOURCES postprocess_test.cc DEPS aerostack_detection)
 # Needs the simulator (test-only dependency; the library does not link it).
 aerostack_add_test(NAME detection/segmentation_sim_test SOURCES segmentation_sim_test.cc
-                   DEPS aerostack_detection aerostack_simulation)
+                   DEPS aerostack_detection aerostack_simulation aerostack_testing)
 
 # --- Vehicle detector: ICF channels + Real AdaBoost (METHOD.md item 5) ---
 target_sources(aerostack_detection PRIVATE

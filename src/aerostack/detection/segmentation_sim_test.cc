@@ -12,8 +12,8 @@
 
 #include "aerostack/detection/postprocess.h"
 #include "aerostack/detection/segmentation.h"
-#include "aerostack/detection/simulated_rois.h"
 #include "aerostack/simulation/simulator.h"
+#include "aerostack/testing/simulated_rois.h"
 
 namespace aerostack {
 namespace {

@@ -1,19 +1,15 @@
-// Issue 4 acceptance on the simulator (slow): prints registration accuracy
-// (image-corner error of the estimated against the exact homography), motion
-// cluster recall for moving vehicles (>= 10 km/h, visibility >= 0.5, moving
-// for >= 5 frames), spurious clusters per frame, split / merge rates and
-// recall by speed band on `urban` and `parked` (1280x720, 150 frames, so the
-// test stays under ~60 s in Release; the issue asks for 400 frames:
+// Motion detection acceptance on the simulator (slow): prints registration
+// accuracy (image-corner error of the estimated against the exact
+// homography), motion cluster recall for moving vehicles (>= 10 km/h,
+// visibility >= 0.5, moving for >= 5 frames), spurious clusters per frame,
+// split / merge rates and recall by speed band on `urban` and `parked`
+// (1280x720, 150 frames, so the test stays under ~60 s in Release;
 // ScoreSimulation in motion_acceptance.h scores any length).
 // Asserted: no frame unregistered, the figures are finite and in range, and
-// the issue's targets (corner error median < 0.05 px, p99 < 0.3 px, < 0.2
-// spurious clusters per frame, recall >= 0.97), which the defaults meet on
-// both presets (measured on these 150 frames with the dense corner pass:
-// urban corner error 0.028 / 0.13 px, recall 0.998, 0.04 spurious per
-// frame; parked 0.021 / 0.10 px, 0.990, 0.07; without
-// it parked gave 0.969, and 0.947 at 400 frames). Each target is printed as
-// "met" / "NOT met".
-#include "aerostack/motion/motion_acceptance.h"
+// the acceptance targets (corner error median < 0.05 px, p99 < 0.3 px, < 0.2
+// spurious clusters per frame, recall >= 0.97). Each target is printed as
+// "met" / "NOT met"; the figures are in docs/measurements.md.
+#include "aerostack/testing/motion_acceptance.h"
 
 #include <gtest/gtest.h>
 
@@ -27,7 +23,7 @@ using testing::ScoreSimulation;
 
 constexpr int kFrames = 150;
 
-// The issue's targets.
+// The acceptance targets.
 struct Bounds {
   double min_recall10;
   double max_spurious_per_frame;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "aerostack/registration/synthetic_scene.h"
+#include "aerostack/testing/synthetic_scene.h"
 #include "aerostack/util/error.h"
 
 namespace aerostack {

@@ -8,8 +8,8 @@ aerostack_add_test(NAME registration/corner_detector_test SOURCES corner_detecto
 aerostack_add_test(NAME registration/homography_estimator_test SOURCES homography_estimator_test.cc
   DEPS aerostack_registration)
 aerostack_add_test(NAME registration/track_manager_test SOURCES track_manager_test.cc
-  DEPS aerostack_registration)
+  DEPS aerostack_registration aerostack_testing)
 aerostack_add_test(NAME registration/real_registration_test SOURCES real_registration_test.cc
-  DEPS aerostack_registration)
+  DEPS aerostack_registration aerostack_testing)
 aerostack_add_test(NAME registration/real_registration_slow_test
-  SOURCES real_registration_slow_test.cc DEPS aerostack_registration LABELS slow)
+  SOURCES real_registration_slow_test.cc DEPS aerostack_registration aerostack_testing LABELS slow)

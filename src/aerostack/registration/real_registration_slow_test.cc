@@ -1,9 +1,9 @@
-// Registration of all 1820 consecutive pairs of EgTest01 (issue 4
-// acceptance; slow): every pair registers with a median inlier residual
+// Registration of all 1820 consecutive pairs of EgTest01 (acceptance
+// check; slow): every pair registers with a median inlier residual
 // below 0.5 px. Skips when the video is absent.
 #include <gtest/gtest.h>
 
-#include "aerostack/registration/real_registration_check.h"
+#include "aerostack/testing/real_registration_check.h"
 #include "aerostack/util/test_support.h"
 
 namespace aerostack {

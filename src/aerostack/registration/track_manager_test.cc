@@ -7,7 +7,7 @@
 #include <limits>
 #include <set>
 
-#include "aerostack/registration/synthetic_scene.h"
+#include "aerostack/testing/synthetic_scene.h"
 #include "aerostack/util/error.h"
 
 namespace aerostack {

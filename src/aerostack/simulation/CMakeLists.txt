@@ -3,7 +3,7 @@
 # under test.
 aerostack_add_library(NAME simulation
   SOURCES raster.cc scene_presets.cc world.cc road_network.cc ground_texture.cc traffic.cc
-          vehicle_shapes.cc simulator.cc sequence_writer.cc
+          vehicle_shapes.cc simulator.cc sequence_writer.cc world_internal.h
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc opencv_imgcodecs
        opencv_videoio)
 

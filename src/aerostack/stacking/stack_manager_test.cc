@@ -10,6 +10,7 @@
 #include <set>
 #include <vector>
 
+#include "aerostack/testing/motion_frames.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 
@@ -60,12 +61,7 @@ MotionFrame MakeFrame(int index, const std::vector<Track>& tracks, double roi_al
     std::sort(vy.begin(), vy.end());
     c.velocity = {vx[vx.size() / 2], vy[vy.size() / 2]};
     c.direction_rad = std::atan2(c.velocity.y, c.velocity.x);
-    c.box = Pad(BoundingBox(points), 2.0);
-    c.oriented = OrientedBoundingBox(points, c.direction_rad);
-    c.roi = c.oriented;
-    c.roi.length += 2 * roi_along;
-    c.roi.width += 2 * roi_across;
-    c.roi_box = c.roi.Hull();
+    testing::SetClusterGeometry(points, c.direction_rad, roi_along, roi_across, &c);
   }
   return f;
 }

@@ -12,11 +12,10 @@
 
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/stacking/stack_manager.h"
+#include "aerostack/testing/motion_frames.h"
 
 namespace aerostack {
 namespace {
-
-constexpr int kPointsPerVehicle = 9;
 
 struct BodyFrame {
   cv::Point2d centre;
@@ -26,48 +25,6 @@ struct BodyFrame {
 BodyFrame Body(const SimulatedObject& o) {
   const OrientedBox box = OrientedBoundingBox(o.body_polygon, o.heading_rad);
   return {box.center, o.heading_rad, box.length, box.width};
-}
-
-bool Usable(const SimulatedObject& o) {
-  return o.moving && o.gt.consider && o.body_pixels > 0 &&
-         o.visible_pixels >= 0.95 * o.body_pixels && o.body_polygon.size() >= 3;
-}
-
-MotionFrame FromGroundTruth(const SimulatedFrame& f) {
-  MotionFrame m;
-  m.frame_index = f.index;
-  m.registered = true;
-  m.H_curr_from_prev = f.H_curr_from_prev;
-  for (const SimulatedObject& o : f.objects) {
-    if (!Usable(o)) continue;
-    const BodyFrame b = Body(o);
-    const cv::Point2d d(std::cos(b.heading), std::sin(b.heading)), n(-d.y, d.x);
-    MotionCluster c;
-    std::vector<cv::Point2d> points;
-    for (int k = 0; k < kPointsPerVehicle; ++k) {
-      const double along = (k / 3 - 1) * 0.35 * b.length, across = (k % 3 - 1) * 0.3 * b.width;
-      MotionVector v;
-      v.track_id = static_cast<int64_t>(o.gt.id) * 100 + k;
-      v.position = b.centre + along * d + across * n;
-      v.velocity = o.velocity_px;
-      v.direction_rad = o.heading_rad;
-      v.track_length = 10;
-      v.cluster = static_cast<int>(m.clusters.size());
-      c.members.push_back(static_cast<int>(m.vectors.size()));
-      points.push_back(v.position);
-      m.vectors.push_back(v);
-    }
-    c.velocity = o.velocity_px;
-    c.direction_rad = o.heading_rad;
-    c.box = Pad(BoundingBox(points), 2.0);
-    c.oriented = OrientedBoundingBox(points, o.heading_rad);
-    c.roi = c.oriented;
-    c.roi.length += 16;
-    c.roi.width += 6;
-    c.roi_box = c.roi.Hull();
-    m.clusters.push_back(c);
-  }
-  return m;
 }
 
 // Variance along the motion (down each stack column), averaged over the
@@ -109,11 +66,11 @@ TEST(StackSimulationTest, StacksFollowVehiclesAndBlurTheTexturedRoad) {
   MotionFrame motion;
   std::map<int, cv::Point2d> body_offsets;  // master id -> (along, across) at its start
   while (simulator.Next(&frame)) {
-    motion = FromGroundTruth(frame);
+    motion = testing::MotionFrameFromGroundTruth(frame);
     manager.Update(frame.image, motion);
     std::vector<Detection> boxes;
     for (const SimulatedObject& o : frame.objects) {
-      if (!Usable(o)) continue;
+      if (!testing::UsableForMotion(o)) continue;
       Detection d;
       d.box = o.gt.box;
       boxes.push_back(d);

@@ -1,4 +1,4 @@
-// Shared check of the real-imagery registration tests (issue 4 acceptance):
+// Shared check of the real-imagery registration tests (acceptance):
 // every consecutive pair registers with a median inlier residual below
 // 0.5 px; the figures are printed.
 #pragma once

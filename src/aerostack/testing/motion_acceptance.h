@@ -1,6 +1,6 @@
 // Test and benchmark helper (no algorithm): runs MotionDetector on a
 // simulated sequence and scores it against the simulator's exact ground
-// truth (issue 4 acceptance figures).
+// truth (the acceptance figures of motion detection).
 //
 //  * Registration: per registered frame the largest distance between the
 //    four image corners mapped by the estimated and the exact
