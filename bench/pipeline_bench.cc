@@ -1,9 +1,9 @@
-// End-to-end speed, memory and accuracy of the pipeline (issue 8): per-stage
+// End-to-end speed, memory and accuracy of the pipeline: per-stage
 // ms/frame, fps, peak RSS and f-score on simulated `urban` and `dense` clips
 // at 1280x720 and 1920x1080, median stacking, both methods, 1 thread and all
 // cores, plus the frame-differencing baseline -- all on identical frames in
 // the same run; also the search patches per frame and the detection step's
-// wall time per patch (issue 5: time per ROI). Each configuration runs in
+// wall time per patch (time per ROI). Each configuration runs in
 // its own child process so its peak RSS is its own. Input is an MJPEG video
 // (decoded on the read-ahead thread), as a user's file would be.
 //
@@ -13,7 +13,6 @@
 //
 // Clips are cached under --cache by preset, size and length, and rendered
 // again when their scene.toml differs from the simulator's current config.
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,6 +31,7 @@
 #include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/sequence_writer.h"
+#include "peak_rss.h"
 
 namespace fs = std::filesystem;
 using namespace aerostack;
@@ -75,9 +75,7 @@ std::string RunOne(const Config& c, const std::string& video, const std::string&
   const PipelineRunSummary run = RunPipeline(config, source.get(), outputs);
   const GroundTruth gt = ReadGroundTruth(gt_path);
   const EvaluationResult r = EvaluateSequence(EvaluationOptions{}, gt, run.frames_out).result;
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  std::string text = fmt::format("{} {} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
+  std::string text = fmt::format("{} {} {} {} {} {} {}\n", run.fps, bench::PeakRssMb(),
                                  r.f_score, r.precision, r.recall, run.read_ms / run.frames,
                                  static_cast<double>(run.patches) / run.frames);
   for (const auto& [stage, ms] : run.stage_ms.totals()) {

@@ -1,4 +1,4 @@
-// Simulation benchmark (issue 3): frames per second of Simulator::Next at a
+// Simulation benchmark: frames per second of Simulator::Next at a
 // given size on one core (OpenCV threads off), per preset, with and without
 // JPEG compression, plus start-up time and peak memory. fps is wall-clock,
 // cpu_fps counts this process's CPU time only (the figure that does not
@@ -6,7 +6,6 @@
 //   build/bin/simulation_bench [--size 1280x720] [--frames 200] [--preset all]
 // and for the memory check of long runs
 //   build/bin/simulation_bench --size 320x240 --frames 45000 --preset urban
-#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -17,6 +16,7 @@
 
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/timer.h"
+#include "peak_rss.h"
 
 namespace {
 
@@ -26,12 +26,6 @@ double CpuSeconds() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-double PeakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
 }
 
 }  // namespace
@@ -85,7 +79,7 @@ int main(int argc, char** argv) {
         const double run_s = run.ElapsedMs() / 1000, cpu_s = CpuSeconds() - cpu0;
         std::printf("%-10s %-6d %9.2f %9.1f %9.1f %10.1f %10.1f %10.0f\n", name.c_str(), jpeg,
                     init_s, frames / run_s, frames / cpu_s, double(moving) / frames,
-                    double(standing) / frames, PeakRssMb());
+                    double(standing) / frames, bench::PeakRssMb());
       } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 1;

@@ -155,6 +155,12 @@ TEST_F(CliTest, BadConfigAndFlagsNameTheKey) {
   ExpectCleanError(Aerostack("detect " + dir_ + " --hmin 80 --height 50"), "h_min");
   ExpectCleanError(Aerostack("detect " + dir_ + " --method magic"), "pipeline.method");
   ExpectCleanError(Aerostack("detect " + dir_ + " --set stacking.nope=1"), "stacking.nope");
+  // One key per setting: the stacking mode is pipeline.stacking only, and
+  // the two frame rates may not disagree.
+  ExpectCleanError(Aerostack("detect " + dir_ + " --set stacking.arrangement=mean"),
+                   "stacking.arrangement");
+  ExpectCleanError(Aerostack("detect " + dir_ + " --set input.fps=30"), "input.fps");
+  EXPECT_EQ(Aerostack("detect " + dir_ + " --set input.fps=30 --set pipeline.fps=30").exit_code, 0);
 }
 
 TEST_F(CliTest, MalformedGroundTruthNamesFileAndLine) {

@@ -1,5 +1,7 @@
 #include "aerostack/cli/option_sets.h"
 
+#include <fmt/core.h>
+
 namespace aerostack::cli {
 
 AllOptions::AllOptions() {
@@ -18,6 +20,12 @@ void AllOptions::Check() const {
   input.Check();
   pipeline.Check();
   evaluation.Check();
+  // One frame rate: input.fps replaces the container's, pipeline.fps converts
+  // km/h and seconds; a value given to both must be the same (--fps sets both).
+  CheckOption(input.fps <= 0 || input.fps == pipeline.pipeline.fps, "input", "fps", input.fps,
+              fmt::format("differs from pipeline.fps = {}: give the input's frame rate once "
+                          "(--fps sets both)",
+                          pipeline.pipeline.fps));
 }
 
 }  // namespace aerostack::cli

@@ -26,15 +26,7 @@ std::string_view ToString(GradientOperator op) {
 }
 
 bool FromString(std::string_view text, GradientOperator* op) {
-  if (text == "lbp")
-    *op = GradientOperator::kLbp;
-  else if (text == "sobel")
-    *op = GradientOperator::kSobel;
-  else if (text == "clbp")
-    *op = GradientOperator::kClbp;
-  else
-    return false;
-  return true;
+  return EnumFromString(text, {GradientOperator::kLbp, GradientOperator::kSobel, GradientOperator::kClbp}, op);
 }
 
 void GradientOptions::DescribeFields(OptionSet* set) {

@@ -23,15 +23,7 @@ std::string_view ToString(ClosingShape shape) {
 }
 
 bool FromString(std::string_view text, ClosingShape* shape) {
-  if (text == "cross")
-    *shape = ClosingShape::kCross;
-  else if (text == "rect")
-    *shape = ClosingShape::kRect;
-  else if (text == "ellipse")
-    *shape = ClosingShape::kEllipse;
-  else
-    return false;
-  return true;
+  return EnumFromString(text, {ClosingShape::kCross, ClosingShape::kRect, ClosingShape::kEllipse}, shape);
 }
 
 void SegmentationOptions::DescribeFields(OptionSet* set) {

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "aerostack/io/config.h"
+#include "aerostack/io/toml_util.h"
 #include "aerostack/io/text_fields.h"
 #include "aerostack/util/error.h"
 
@@ -15,7 +16,7 @@ namespace aerostack {
 namespace {
 
 std::string Where(const std::string& name, const toml::node& node) {
-  return fmt::format("{}:{}", name, node.source().begin.line);
+  return TomlLocation(name, node);
 }
 
 // A scalar as text for OptionSet::SetFromText; throws for arrays/tables.
@@ -345,13 +346,7 @@ std::vector<Cell> Experiment::Cells() const {
 }
 
 Experiment ParseExperiment(const std::string& text, const std::string& name) {
-  toml::table root;
-  try {
-    root = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    throw Error(fmt::format("{}:{}: invalid TOML: {}", name, e.source().begin.line,
-                            std::string(e.description())));
-  }
+  const toml::table root = ParseToml(text, name);
   Experiment e;
   e.source = name;
   for (const auto& [k, node] : root) {

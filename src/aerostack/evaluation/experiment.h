@@ -27,7 +27,7 @@
 //
 //   [grid]                         # axes, expanded in file order
 //   stacking.h_min = [10, 25, 50, 100, 250]
-//   stacking.arrangement = ["accumulation", "mean", "median"]
+//   "pipeline.stacking" = ["accumulation", "mean", "median"]
 //   area = [                       # a compound axis: each value is a named
 //     { name = "100x300", x = 30000, group = "1:3",   # set of assignments;
 //       stacking.area_width = 100, stacking.area_length = 300 },  # x: plot
@@ -35,7 +35,7 @@
 //
 //   [[plot]]                       # optional; default: first axis against
 //   x = "stacking.h_min"           # f_score, one line per value of the
-//   series = ["stacking.arrangement"]   # second axis
+//   series = ["pipeline.stacking"]   # second axis
 //   metric = "f_score"             # tp fp fn precision recall f_score n_moda n_modp merged
 //   title = "Fig. 11(b)"
 //
@@ -49,7 +49,7 @@
 //   baseline = "pipeline.stacking=off"   # optional: the cells of that column
 //                                  # axis's other values count the sequences
 //                                  # where they beat it
-//   title = "Issue 6"
+//   title = "f-score by preset"
 // Without [[table]]: rows = "sequence", columns = every axis, f_score.
 //
 // Cells are ordered with the sequence outermost, then the axes in file

@@ -25,13 +25,7 @@ std::string_view ToString(DncOverlap mode) {
 }
 
 bool FromString(std::string_view text, DncOverlap* mode) {
-  for (DncOverlap m : {DncOverlap::kKernel, DncOverlap::kAny}) {
-    if (text == ToString(m)) {
-      *mode = m;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromString(text, {DncOverlap::kKernel, DncOverlap::kAny}, mode);
 }
 
 std::string_view ToString(ModpConvention convention) {
@@ -45,13 +39,7 @@ std::string_view ToString(ModpConvention convention) {
 }
 
 bool FromString(std::string_view text, ModpConvention* convention) {
-  for (ModpConvention c : {ModpConvention::kF4de, ModpConvention::kClear}) {
-    if (text == ToString(c)) {
-      *convention = c;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromString(text, {ModpConvention::kF4de, ModpConvention::kClear}, convention);
 }
 
 void EvaluationOptions::DescribeFields(OptionSet* set) {

@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "aerostack/geometry/ground_speed.h"
 #include "aerostack/util/options.h"
 
 namespace aerostack {
@@ -50,7 +51,7 @@ MovingFilterResult MarkStationaryDoNotCare(const std::map<int, Homography>& H_cu
     tracks[gt->objects[i].id][gt->objects[i].frame].push_back(i);
   }
   const int half = options.window_frames / 2;
-  const double kmh_per_px_frame = options.gsd_m_per_px * options.fps * 3.6;
+  const double kmh_per_px_frame = KmhPerPxPerFrame(options.gsd_m_per_px, options.fps);
   auto centre = [gt](const std::vector<size_t>& boxes) {
     return gt->objects[boxes[0]].box.center();
   };

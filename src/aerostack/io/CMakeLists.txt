@@ -1,5 +1,5 @@
 aerostack_add_library(NAME io
-  SOURCES text_fields.cc frame_source.cc ground_truth.cc detections.cc homography_io.cc config.cc
+  SOURCES text_fields.cc frame_source.cc ground_truth.cc detections.cc homography_io.cc config.cc toml_util.cc
   DEPS aerostack_geometry aerostack_util opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
        nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 

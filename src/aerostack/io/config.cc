@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 
 #include "aerostack/io/text_fields.h"
+#include "aerostack/io/toml_util.h"
 #include "aerostack/util/error.h"
 
 namespace aerostack {
@@ -52,23 +53,17 @@ void ApplyValue(const OptionSet& set, const OptionField& f, const toml::node& no
 
 void ApplyConfigText(const std::string& text, const std::string& name,
                      const std::vector<OptionSet*>& sets) {
-  toml::table root;
-  try {
-    root = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    throw Error(fmt::format("{}:{}: invalid TOML: {}", name, e.source().begin.line,
-                            std::string(e.description())));
-  }
+  const toml::table root = ParseToml(text, name);
   for (const auto& [section_key, section_node] : root) {
     const std::string section(section_key.str());
     OptionSet* set = FindSet(sets, section);
-    const std::string where = fmt::format("{}:{}", name, section_node.source().begin.line);
+    const std::string where = TomlLocation(name, section_node);
     if (set == nullptr) throw Error(fmt::format("{}: unknown config section [{}]", where, section));
     const toml::table* table = section_node.as_table();
     if (table == nullptr) throw Error(fmt::format("{}: {} must be a table [{}]", where, section, section));
     for (const auto& [key, node] : *table) {
       const std::string k(key.str());
-      const std::string at = fmt::format("{}:{}", name, node.source().begin.line);
+      const std::string at = TomlLocation(name, node);
       const OptionField* f = set->Find(k);
       if (f == nullptr) throw Error(fmt::format("{}: unknown config key {}.{}", at, section, k));
       try {

@@ -2,7 +2,7 @@
 //
 // A file holds one table per option section:
 //   [stacking]
-//   arrangement = "median"
+//   init = "detections"
 //   h_min = 25
 // Unknown sections or keys, wrong value types and out-of-range values throw
 // aerostack::Error naming "section.key" (and the file).

@@ -7,21 +7,13 @@
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
+#include "aerostack/geometry/ground_speed.h"
+#include "aerostack/util/statistics.h"
 #include "aerostack/util/timer.h"
 
 namespace aerostack {
 
 namespace {
-
-// Median of `values` (mean of the two middle values for an even count);
-// reorders `values`.
-double Median(std::vector<double>* values) {
-  const size_t n = values->size();
-  const auto mid = values->begin() + n / 2;
-  std::nth_element(values->begin(), mid, values->end());
-  if (n % 2 == 1) return *mid;
-  return 0.5 * (*mid + *std::max_element(values->begin(), mid));
-}
 
 double BlendDirection(double own_rad, double cluster_rad, double weight) {
   const double x = (1.0 - weight) * std::cos(own_rad) + weight * std::cos(cluster_rad);
@@ -52,7 +44,7 @@ const RegistrationOptions& Checked(const RegistrationOptions& registration,
 MotionDetector::MotionDetector(const RegistrationOptions& registration, const MotionOptions& motion,
                                double gsd_m_per_px, double fps)
     : options_(motion), tracks_(Checked(registration, motion, gsd_m_per_px, fps)) {
-  const double kmh_to_px = 1.0 / 3.6 / fps / gsd_m_per_px;
+  const double kmh_to_px = PxPerFramePerKmh(gsd_m_per_px, fps);
   min_speed_px_ = motion.min_speed_kmh * kmh_to_px;
   max_speed_px_ = motion.max_speed_kmh * kmh_to_px;
   cluster_distance_px_ = motion.cluster_distance_m / gsd_m_per_px;

@@ -15,14 +15,7 @@ const char* ToString(HomographyMethod m) {
 }
 
 bool FromString(std::string_view text, HomographyMethod* m) {
-  if (text == "ransac") {
-    *m = HomographyMethod::kRansac;
-  } else if (text == "magsac") {
-    *m = HomographyMethod::kMagsac;
-  } else {
-    return false;
-  }
-  return true;
+  return EnumFromString(text, {HomographyMethod::kRansac, HomographyMethod::kMagsac}, m);
 }
 
 void RegistrationOptions::DescribeFields(OptionSet* set) {

@@ -11,30 +11,15 @@
 
 #include <cstdint>
 #include <opencv2/core/mat.hpp>
-#include <random>
 #include <vector>
 
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/simulation/simulator.h"
+#include "aerostack/util/random.h"
 
 namespace aerostack::simulation {
 
-// Deterministic, platform-independent random numbers.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : engine_(seed) {}
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  double Uniform(double a, double b) { return a + (b - a) * Uniform(); }
-  int Int(int n) { return static_cast<int>(Uniform() * n) % n; }  // [0, n)
-  bool Chance(double p) { return Uniform() < p; }
-  double Normal();
-  uint64_t Bits() { return engine_(); }
-
- private:
-  std::mt19937_64 engine_;
-  bool has_spare_ = false;
-  double spare_ = 0;
-};
+using aerostack::Rng;  // util/random.h
 
 // Scene parameters after applying the preset and the option overrides.
 struct SceneParams {

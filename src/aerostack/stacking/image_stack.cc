@@ -10,6 +10,7 @@
 
 #include "aerostack/stacking/temporal_median.h"
 #include "aerostack/util/error.h"
+#include "aerostack/util/options.h"
 
 namespace aerostack {
 
@@ -26,23 +27,8 @@ const char* ToString(StackArrangement a) {
 }
 
 bool FromString(std::string_view text, StackArrangement* a) {
-  if (text == "accumulation")
-    *a = StackArrangement::kAccumulation;
-  else if (text == "mean")
-    *a = StackArrangement::kCircularMean;
-  else if (text == "median")
-    *a = StackArrangement::kCircularMedian;
-  else
-    return false;
-  return true;
-}
-
-Affine2 OpenCvMapFromBoxConvention(const Affine2& A) {
-  // x_cv = A * (u_cv + 1/2, v_cv + 1/2) - 1/2
-  Affine2 M = A;
-  M(0, 2) += 0.5 * (A(0, 0) + A(0, 1)) - 0.5;
-  M(1, 2) += 0.5 * (A(1, 0) + A(1, 1)) - 0.5;
-  return M;
+  return EnumFromString(text, {StackArrangement::kAccumulation, StackArrangement::kCircularMean,
+                         StackArrangement::kCircularMedian}, a);
 }
 
 namespace {

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "aerostack/geometry/homography.h"
+#include "aerostack/geometry/pixel_convention.h"  // OpenCvMapFromBoxConvention
 #include "aerostack/stacking/temporal_median.h"
 
 namespace aerostack {
@@ -148,9 +149,5 @@ bool InFrameMask(const Affine2& image_from_stack, cv::Size stack_size, cv::Size 
 // simd = kAvx2 samples 8 pixels per step with gathers (same bytes).
 bool SampleUpright(const cv::Mat& gray, const Affine2& image_from_stack, cv::Mat* layer,
                    std::vector<int>* rows, SimdWidth simd = BestSimdWidth());
-
-// Sampling map for cv::warpAffine(..., WARP_INVERSE_MAP): OpenCV puts pixel
-// centres at integers, the Box convention at +1/2.
-Affine2 OpenCvMapFromBoxConvention(const Affine2& image_from_stack);
 
 }  // namespace aerostack

@@ -4,7 +4,6 @@ namespace aerostack {
 
 using stacking_internal::CircularMedian;
 using stacking_internal::Finite;
-using stacking_internal::Median;
 using stacking_internal::Rotate;
 
 void StackManager::Impl::Unlink(int64_t track_id) {

@@ -6,7 +6,6 @@ namespace aerostack {
 
 using stacking_internal::CircularMedian;
 using stacking_internal::Finite;
-using stacking_internal::Median;
 using stacking_internal::Rotate;
 
 const char* ToString(Suitability s) {

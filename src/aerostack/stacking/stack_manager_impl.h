@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "aerostack/stacking/stack_manager.h"
+#include "aerostack/util/statistics.h"
 
 namespace aerostack::stacking_internal {
 
@@ -22,18 +23,6 @@ inline bool Finite(const MotionVector& v) {
   return std::isfinite(v.position.x) && std::isfinite(v.position.y) &&
          std::isfinite(v.velocity.x) && std::isfinite(v.velocity.y) &&
          std::isfinite(v.direction_rad);
-}
-
-// Median of `values` (mean of the two middle ones for an even count);
-// reorders them. Requires a non-empty input.
-inline double Median(std::vector<double>* values) {
-  auto& v = *values;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  const double upper = v[mid];
-  if (v.size() % 2 == 1) return upper;
-  const double lower = *std::max_element(v.begin(), v.begin() + mid);
-  return 0.5 * (lower + upper);
 }
 
 // Circular median: median of the differences to `reference`, wrapped.

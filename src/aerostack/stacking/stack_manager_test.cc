@@ -104,9 +104,11 @@ TEST(StackingOptionsTest, DefaultsAreValidAndEnumsRoundTrip) {
   EXPECT_FALSE(FromString("random", &parsed));
   OptionSet set(StackingOptions::kSection);
   o.DescribeFields(&set);
-  set.SetFromText("arrangement", "accumulation");
-  EXPECT_EQ(o.arrangement, StackArrangement::kAccumulation);
-  EXPECT_THROW(set.SetFromText("arrangement", "off"), Error);
+  set.SetFromText("init", "kmeans");
+  EXPECT_EQ(o.init, StackInit::kKMeans);
+  EXPECT_THROW(set.SetFromText("init", "random"), Error);
+  // One key per setting: the arrangement is pipeline.stacking's.
+  EXPECT_THROW(set.SetFromText("arrangement", "accumulation"), Error);
 }
 
 TEST(StackingOptionsTest, HMinAtOrAboveACircularBufferIsRejectedByName) {

@@ -18,13 +18,7 @@ const char* ToString(StackInit i) {
 }
 
 bool FromString(std::string_view text, StackInit* i) {
-  if (text == "detections")
-    *i = StackInit::kDetections;
-  else if (text == "kmeans")
-    *i = StackInit::kKMeans;
-  else
-    return false;
-  return true;
+  return EnumFromString(text, {StackInit::kDetections, StackInit::kKMeans}, i);
 }
 
 int StackingOptions::AreaWidthPx() const {
@@ -44,10 +38,8 @@ int StackingOptions::AreaLengthPx() const {
 }
 
 void StackingOptions::DescribeFields(OptionSet* set) {
-  set->AddEnum("arrangement", &arrangement,
-               "stack arrangement: accumulation image, circular-buffer mean or median",
-               {StackArrangement::kAccumulation, StackArrangement::kCircularMean,
-                StackArrangement::kCircularMedian});
+  // arrangement is not a config key of its own: the pipeline sets it from
+  // pipeline.stacking, the one key for the stacking mode.
   set->AddEnum("init", &init, "master initialisation: by final detections or by k-means",
                {StackInit::kDetections, StackInit::kKMeans});
   set->Add("streak_radius_m", &streak_radius_m,

@@ -17,7 +17,8 @@ bool FromString(std::string_view text, StackInit* i);
 struct StackingOptions {
   static constexpr const char* kSection = "stacking";
 
-  // Stack arrangement; the paper's best is the circular-buffer median.
+  // Stack arrangement; the paper's best is the circular-buffer median. Set
+  // from pipeline.stacking by the pipeline (not a config key of its own).
   StackArrangement arrangement = StackArrangement::kCircularMedian;
   // Master initialisation; the paper chose "by detections" (k-means was worse).
   StackInit init = StackInit::kDetections;
@@ -87,9 +88,7 @@ struct StackingOptions {
   // otherwise skip every layer of it for as long as both stay. A minority
   // is released only when the rest still passes gate_min_vectors; it is
   // not associated to the same master again, so a detection or another
-  // master can take it. 2 [MEASURED, README: image stacking; segmentation,
-  // median, seeds 1-3 of six presets: f +0.000 to +0.037 against no
-  // release, 4 / 2.5 / 1.5 px gain less on most presets].
+  // master can take it. 2: the best of the radii tried (docs/measurements.md).
   double release_distance_px = 2;
 
   // Suitability criterion 1 [GUESS]: 0.56 px/frame = 15 km/h at 0.3 m/px and

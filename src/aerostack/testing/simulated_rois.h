@@ -16,6 +16,7 @@
 #include "aerostack/detection/search_patch.h"
 #include "aerostack/geometry/box.h"
 #include "aerostack/geometry/homography.h"
+#include "aerostack/geometry/pixel_convention.h"
 #include "aerostack/simulation/simulator.h"
 
 namespace aerostack::testing {
@@ -35,11 +36,11 @@ struct SimulatedRoi {
   std::vector<Box> others;  // other visible vehicles' body boxes in the patch
 };
 
-// Body polygon in the project's continuous pixel convention (the simulator
-// puts pixel centres at integers, aerostack at c + 0.5).
+// Body polygon in the project's continuous pixel convention
+// (geometry/pixel_convention.h).
 inline std::vector<cv::Point2d> ContinuousPolygon(const SimulatedObject& object) {
   std::vector<cv::Point2d> polygon = object.body_polygon;
-  for (cv::Point2d& p : polygon) p += cv::Point2d(0.5, 0.5);
+  for (cv::Point2d& p : polygon) p = ContinuousFromCentred(p);
   return polygon;
 }
 

@@ -1,5 +1,5 @@
 aerostack_add_library(NAME util
-  SOURCES error.cc logging.cc options.cc atomic_file.cc progress.cc stop_signal.cc timer.cc
+  SOURCES error.cc logging.cc options.cc atomic_file.cc progress.cc stop_signal.cc timer.cc statistics.cc random.cc
   DEPS fmt::fmt Threads::Threads)
 
 if(AEROSTACK_BUILD_TESTS)
@@ -8,5 +8,6 @@ if(AEROSTACK_BUILD_TESTS)
   target_include_directories(aerostack_test_main PUBLIC ${PROJECT_SOURCE_DIR}/src)
 endif()
 
+aerostack_add_test(NAME util/statistics_test SOURCES statistics_test.cc DEPS aerostack_util)
 aerostack_add_test(NAME util/options_test SOURCES options_test.cc DEPS aerostack_util)
 aerostack_add_test(NAME util/atomic_file_test SOURCES atomic_file_test.cc DEPS aerostack_util)
