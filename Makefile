@@ -1,14 +1,18 @@
 # The two fresh-machine commands (see README.md):
-#   make demo   installs, builds and runs the main job on a built-in simulated clip
-#   make test   installs, builds and runs the whole test suite
-.PHONY: demo test test-asan build clean
+#   make demo   installs, builds the aerostack binary (and only the libraries it
+#               links) and runs the main job on a built-in simulated clip
+#   make test   installs, builds everything (tests, benchmarks) and runs the suite
+.PHONY: demo test test-asan build build-demo clean
 
 JOBS ?= $(shell nproc)
 
 build:
 	scripts/setup.sh
 
-demo: build
+build-demo:
+	TARGETS=aerostack scripts/setup.sh
+
+demo: build-demo
 	build/bin/aerostack demo --out demo_output
 
 test: build

@@ -3,6 +3,7 @@
 # Idempotent: packages already present are skipped, the build is incremental.
 #   scripts/setup.sh              # Release build in build/
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DAEROSTACK_SANITIZE=ON" scripts/setup.sh
+#   TARGETS=aerostack scripts/setup.sh   # only the binary and its libraries
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -30,4 +31,6 @@ BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 # shellcheck disable=SC2086
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release} ${CMAKE_ARGS:-} > /dev/null
-cmake --build "$BUILD_DIR" -j "$JOBS"
+# TARGETS: build only these (e.g. TARGETS=aerostack for `make demo`); default all.
+# shellcheck disable=SC2086
+cmake --build "$BUILD_DIR" -j "$JOBS" ${TARGETS:+--target $TARGETS}
