@@ -1,4 +1,4 @@
-// Degenerate-video benchmark (issue 9): for every simulator fault
+// Degenerate-video benchmark: for every simulator fault
 // (simulation/simulator.h) and pipeline method, how the pipeline behaves
 // around the fault. Columns:
 //   pre      recall over frames [warmup, fault_start)

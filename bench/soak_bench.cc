@@ -1,4 +1,4 @@
-// Soak benchmark (issue 9, "long runs and resources"): 45,000 simulated
+// Soak benchmark ("long runs and resources"): 45,000 simulated
 // frames (30 minutes at 25 Hz) at a small resolution with vehicles entering
 // and leaving the view, through the pipeline with median stacking.
 //

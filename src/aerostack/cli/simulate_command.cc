@@ -1,7 +1,7 @@
 // `aerostack simulate --preset urban --frames 400 --seed 1 --out DIR
 //  [--video out.mp4] [--size 1920x1080] [--config scene.toml] [--set key=value]`
-// Renders a synthetic sequence with exact ground truth (simulation stage,
-// issue 3) into DIR; see simulation/sequence_writer.h for the layout.
+// Renders a synthetic sequence with exact ground truth (simulation stage)
+// into DIR; see simulation/sequence_writer.h for the layout.
 // Precedence: defaults < --config file < flags < --set.
 #include <fmt/core.h>
 

@@ -43,13 +43,9 @@ struct GradientOptions {
   static constexpr const char* kSection = "segmentation";
   // Magnitude operator. The paper uses an LBP gradient whose formula could
   // not be retrieved; among the LBP reconstruction, Sobel and the CLBP
-  // magnitude, bench/segmentation_bench.cc measured clbp best: highest mean
-  // IoU of the best blob with the vehicle in 6 of 9 preset/seed cells
-  // (urban, calm, texture x seeds 1-3; sobel the other 3), mean over the
-  // cells 0.401 clbp, 0.386 sobel, 0.353 lbp, and the highest recall@0.1 on
-  // urban. The LBP reconstruction is last in all 9 cells: it answers up to
-  // 2 px outside an edge (0.48 of the step at R = 1.5), which inflates blob
-  // boxes. [MEASURED]
+  // magnitude, clbp gives the best blob boxes (bench/segmentation_bench.cc,
+  // docs/measurements.md). The LBP reconstruction answers up to 2 px outside
+  // an edge (0.48 of the step at R = 1.5), which inflates blob boxes.
   GradientOperator op = GradientOperator::kClbp;
   // Number of circle samples P [GUESS, the standard LBP_{8,R}].
   int lbp_points = 8;

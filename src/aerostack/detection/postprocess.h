@@ -31,17 +31,13 @@ struct PostprocessOptions {
   // two ROIs but keeps neighbouring vehicles apart].
   double fuse_iou = 0.5;
   // The same for two boxes that both come from stacks [GUESS]: two masters
-  // on one vehicle give two boxes on it with IoU 0.3-0.4 (simulated calm-3).
-  // 0.2 [MEASURED, README: image stacking]: segmentation with median
-  // stacking, seeds 1-3 of six presets, f +0.001 to +0.009 on each; calm
-  // 0.925 -> 0.931.
+  // on one vehicle give two boxes on it with IoU 0.3-0.4; 0.2 fuses them
+  // (docs/measurements.md).
   double fuse_iou_stacked = 0.2;
   // Detector non-maximum suppression IoU (METHOD.md item 5: 0.3 [GUESS]).
   // Detections come from overlapping ROIs and stacks, and a bus or a van
-  // gave two car-sized boxes with IoU 0.15-0.3, one of them a false alarm.
-  // 0.15 [MEASURED]: simulated calm / urban / overtake-1 (1280x720, 400
-  // frames, stacking off) detector f 0.877 -> 0.896, 0.795 -> 0.805,
-  // 0.761 -> 0.768; 0.1 and 0.05 change it by <= 0.001.
+  // gave two car-sized boxes with IoU 0.15-0.3, one of them a false alarm;
+  // 0.15 suppresses it (docs/measurements.md).
   double nms_iou = 0.15;
   // Detections holding fewer motion vector positions than this are
   // stationary and dropped [PAPER: < 4 motion vectors]. 0 disables.

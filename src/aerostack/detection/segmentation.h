@@ -41,9 +41,7 @@ struct SegmentationOptions {
   // Closing structuring element: shape and size in px (odd; 1 = no closing)
   // [GUESS: METHOD.md proposes a 3x3 cross or a 5x5 ellipse]. A 7x7 square
   // joins the front and rear halves of a car (its roof has no gradient) that
-  // a 3x3 cross left as two detections: on simulated calm / urban (1280x720,
-  // 400 frames, seed 1, stacking off) f 0.796 -> 0.869 and 0.690 -> 0.743
-  // (5x5 ellipse 0.853 / 0.705) [MEASURED, README "Detection"].
+  // a 3x3 cross leaves as two detections (docs/measurements.md).
   ClosingShape closing_shape = ClosingShape::kRect;
   int closing_size_px = 7;
   // Length of the closing element along the motion direction (the upright
@@ -63,25 +61,16 @@ struct SegmentationOptions {
   // no limit) [GUESS, measured]. Lane markings parallel to the motion stay
   // sharp in a stack (a line shifted along itself is unchanged) while the
   // vehicle beside them and the background blur, so segmentation in a stack
-  // found them as thin blobs along the whole patch (e.g. 6 x 77 px); on
-  // simulated overtake-1 / texture-1 / parked-1 (1280x720, 400 frames,
-  // median stacking) such blobs made most of the stacks' false alarms. A car
-  // is ~2:1. Segmentation f, no limit -> 6 -> 4 -> 3: overtake-1 0.662 ->
-  // 0.682 -> 0.688 -> 0.687, texture-1 0.652 -> 0.690 -> 0.713 -> 0.718,
-  // parked-1 0.662 -> 0.662 -> 0.667 -> 0.664; with 4 urban-1 0.772 -> 0.793,
-  // calm-1 unchanged. Pooled over seeds 1-3 the gain is small (no limit ->
-  // 4: urban 0.806 -> 0.808, texture 0.708 -> 0.713, overtake 0.708 ->
-  // 0.711, parked 0.735 -> 0.734, calm and occlusion unchanged; texture-2
-  // and -3 lose 0.024 and 0.011). Motion ROIs keep such blobs: there they are mostly a
-  // vehicle joined to a marking, and a limit of 6 on every patch cost recall
-  // (texture-1, stacking off, f 0.716 -> 0.697).
+  // found them as thin blobs along the whole patch (e.g. 6 x 77 px), most of
+  // the stacks' false alarms. A car is ~2:1, so 4 keeps every vehicle
+  // (docs/measurements.md). Motion ROIs keep such blobs: there they are
+  // mostly a vehicle joined to a marking, and a limit there cost recall.
   double max_stack_aspect_ratio = 4.0;
   // Each blob box is shrunk by this much on every side, px. The magnitude
   // ring of a step edge straddles it (Sobel and CLBP: one pixel outside, one
   // inside), so the raw box of a clean outline is one pixel too large on each
-  // side. bench/segmentation_bench.cc measured 1 px as mixed: mean IoU on
-  // calm 0.597 -> 0.614, but urban recall@0.1 0.872 -> 0.780 (partial blobs
-  // shrink below IoU 0.1), so the default keeps the raw box [MEASURED].
+  // side. 0 keeps the raw box: an inset of 1 px raises the mean IoU but
+  // loses partial blobs below IoU 0.1 (bench/segmentation_bench.cc).
   double box_inset_px = 0.0;
 
   void DescribeFields(OptionSet* set);

@@ -1,5 +1,5 @@
 // Merged detections (metrics.h) binned by how fast the vehicles they hold
-// move apart [not a paper metric; issue 6]. Image stacking separates two
+// move apart [not a paper metric]. Image stacking separates two
 // vehicles only when one moves through the other's stack: a partner that
 // moves less than its own length over the H layers stays in the median. The
 // bins say which merges stacking can remove at all.

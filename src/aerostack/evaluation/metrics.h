@@ -17,7 +17,7 @@
 //    y <= cy < y+h), whether it is mapped or not. It counts vehicles that
 //    segmentation or the detector fused into one box (overtaking, queues);
 //    one merged box usually costs one TP and adds one FN per extra vehicle.
-//    Not a paper metric [issue 6]; it is independent of the matching.
+//    Not a paper metric; it is independent of the matching.
 // Over a sequence (or pooled over sequences, summing counts and frames):
 //  * P = TP/(TP+FP), R = TP/(TP+FN), f = 2PR/(P+R)   (micro-averaged)
 //  * N-MODA = 1 - (FP+FN)/(TP+FN)   (c_m = c_f = 1; TP+FN = sum_t N_G(t))

@@ -1,6 +1,6 @@
 // Restricts scoring to frames in which a ground-truth object moves.
 //
-// Issue 5 scores EgTest01 "over frames where it moves": its labelled car
+// EgTest01 is scored "over frames where it moves": its labelled car
 // stops near the end, and a detector of moving objects is not asked to find
 // it there. Ground truth that labels an object whether or not it moves gets
 // its stationary boxes marked do-not-care (metrics.h): they count neither as

@@ -1,5 +1,5 @@
 // Markdown tables of experiment results, one per [[table]] spec
-// (experiment.h), e.g. issue 6's table: one row per simulator preset, one
+// (experiment.h), e.g. one row per simulator preset, one
 // column per method x stacking arrangement, f-score pooled over the seeds.
 //
 // Grouping. Each stored row belongs to the experiment cell of its key (rows

@@ -27,15 +27,9 @@ struct MotionOptions {
   // after its corners are found, which matters for vehicles entering the view
   // and for small cars whose few corners are often lost and found again. The
   // residual is still taken over up to residual_frames frames once the track
-  // is that long. Simulated 1280x720, 400 frames (bench/motion_accuracy_bench),
-  // motion recall urban / parked / calm and spurious clusters per frame:
-  //   5: 0.972 / 0.918 / 0.947, spurious 0.08 / 0.08 / 0.03
-  //   3: 0.980 / 0.933 / 0.964, spurious 0.08 / 0.07 / 0.03
-  //   2: 0.984 / 0.940 / 0.969, spurious 0.08 / 0.08 / 0.03
-  //   1: 0.988 / 0.946 / 0.976, spurious 0.08 / 0.08 / 0.04
-  // End to end (pipeline_bench, 100 frames, both cores, stacking off), 5 -> 2:
-  // urban segmentation f 0.779 -> 0.795, detector 0.773 -> 0.786. EgTest01
-  // segmentation: 5.78 -> 6.01 detections per frame, recall 0.937 -> 0.939.
+  // is that long. 2 raises motion recall over METHOD.md's 5 at the same
+  // spurious clusters per frame (bench/motion_accuracy_bench.cc,
+  // docs/measurements.md).
   int min_track_frames = 2;
   // The residual velocity is measured over the last min(track length, this)
   // frames through chained homographies; a longer baseline divides the
@@ -47,10 +41,8 @@ struct MotionOptions {
   // most this fraction of the residual speed (0 disables the check). A
   // vehicle moves steadily over 0.4 s; features that slide along an edge
   // (aperture problem) or drift with the tracking error mostly do not.
-  // 1.0 [GUESS, measured on the simulator, 150 frames 1280x720]: spurious
-  // clusters per frame 2.59 -> 1.04 (urban), 2.90 -> 1.05 (parked) for a
-  // recall (>= 10 km/h) of 0.952 -> 0.949 and 0.915 -> 0.892; 0.5 removes
-  // more spurious clusters (0.53, 0.55) but costs recall (0.935, 0.816).
+  // 1.0 [GUESS]: removes most spurious clusters for little recall; 0.5
+  // removes more but costs recall (docs/measurements.md).
   double max_velocity_inconsistency = 1.0;
 
   // Single linkage (METHOD.md 3): vectors i and j are linked iff
@@ -63,20 +55,17 @@ struct MotionOptions {
   // Along their common direction, linked vectors may be up to this far apart
   // (an ellipse with semi-axes cluster_length_m along and cluster_distance_m
   // across the motion; clustering.h). cluster_distance_m = isotropic, as in
-  // METHOD.md. 5 m, a car length [GUESS, measured]: a bus on simulated calm
-  // came out as three 3-vector clusters that outlier removal dropped.
-  // Simulated, 400 frames, 2.5 -> 5: motion recall urban 0.964 -> 0.972,
-  // parked 0.872 -> 0.918; merge rate 0.106 -> 0.144 (urban); segmentation f
-  // calm 0.855 -> 0.915, urban 0.731 -> 0.764; detector 0.853 -> 0.877,
-  // 0.780 -> 0.795. 7 m merged more (0.174) for +0.001 recall.
+  // METHOD.md. 5 m, a car length [GUESS]: with 2.5 m a bus came out as
+  // three 3-vector clusters that outlier removal dropped; 7 m merges more
+  // vehicles for no recall (docs/measurements.md).
   double cluster_length_m = 5.0;
   // Clusters need at least this many vectors (METHOD.md 3; the paper needs
   // 2 for the stack alignment, masters have 3..50).
   int min_cluster_members = 3;
   // With registration's dense corner pass on: the motion vectors of linkage
   // components of at most this many vectors are the hints for denser corners
-  // in the next frame (0 = all vectors) [GUESS, measured: on simulated parked
-  // 8 / 12 / all give motion recall 0.969 / 0.972 / 0.979].
+  // in the next frame (0 = all vectors) [GUESS: all vectors gave the highest
+  // motion recall, docs/measurements.md].
   int dense_hint_max_vectors = 0;
   // Padding of the cluster's axis-aligned box, px (METHOD.md 3) [GUESS].
   double box_padding_px = 2.0;

@@ -1,4 +1,4 @@
-// Degenerate video (issue 9): for every fault the simulator can inject
+// Degenerate video: for every fault the simulator can inject
 // (simulation/simulator.h), the pipeline must not throw, must not produce
 // NaN or out-of-image boxes or homographies, must mark frames that cannot be
 // related to their predecessor (black, uniform, scene cut) unregistered, must

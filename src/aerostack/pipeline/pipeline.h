@@ -62,31 +62,25 @@ struct PipelineOptions {
   StackSearch stack_search = StackSearch::kRoi;
   // When the suitable stacks of a motion cluster yield no detection, search
   // its motion ROI in the current frame after all [GUESS, not in the paper,
-  // which uses the stack instead of the ROI]. The detector, whose scores are
-  // lower on the smoother stacked images, misses vehicles there: on simulated
-  // calm / urban (1280x720, 400 frames, seed 1, median stacking) detector f
-  // 0.797 -> 0.893 and 0.782 -> 0.812; segmentation 0.867 -> 0.867 and
-  // 0.729 -> 0.731 [MEASURED].
+  // which uses the stack instead of the ROI]. On by default: the detector,
+  // whose scores are lower on the smoother stacked images, misses vehicles
+  // there (figures in docs/measurements.md).
   bool roi_fallback = true;
   // Motion the stacks leave unexplained (uncovered_motion.h) [GUESS, not in
   // the paper]: when at least this many of a stacked cluster's motion
   // vectors lie outside every box its stacks gave, its ROI is searched in
-  // the current frame too, for the vehicle without a master. 0 = off.
-  // [MEASURED, README: image stacking; segmentation, median, seeds 1-3:
-  // calm 0.9307 -> 0.9325, texture -0.007, the others +0.000 to +0.002;
-  // before the centre rule of uncovered_motion.h, 5 gave the same as 3
-  // within 0.002.]
+  // the current frame too, for the vehicle without a master. 0 = off. 3: a
+  // few vectors suffice for a vehicle's corners (docs/measurements.md).
   int uncovered_vectors = 3;
   // A vector within this margin of a stack's box is covered by it, px
-  // [MEASURED: 1.5 gave calm 0.9310, 3 gave calm-3 0.915 against 0.918].
+  // [GUESS; 0: larger margins did not help, docs/measurements.md].
   double uncovered_margin_px = 0;
   // A stack is sharp for one object, its master's: with a radius > 0,
   // detection in a stacked patch keeps only the box nearest the master
   // (within stack_master_radius_m). 0 keeps every box (the paper does not
   // say). It matters with stack_search = stack, where the whole stack area
-  // holds smeared neighbours: segmentation f on simulated overtake / urban
-  // (seed 1, median) 0.559 -> 0.693 and 0.608 -> 0.758; with the default roi
-  // search it changes f by <= 0.005 [MEASURED, README].
+  // holds smeared neighbours; with the default roi search it hardly changes
+  // the f-score (docs/measurements.md).
   double stack_master_radius_m = 0.0;
   // Ground sampling distance and frame rate of the input; every option given
   // in metres or km/h is converted with these.
@@ -98,8 +92,8 @@ struct PipelineOptions {
   void Check() const;
 };
 
-// stacking.streak_radius_m for the segmentation when left to the pipeline
-// [GUESS, measured: README, image stacking]: longer than a 12 m bus.
+// stacking.streak_radius_m for the segmentation when left to the pipeline,
+// m [GUESS]: longer than a 12 m bus (docs/measurements.md).
 inline constexpr double kSegmentationStreakRadiusM = 12.0;
 
 // Every option of the pipeline's stages.

@@ -51,8 +51,7 @@ EvaluationResult Score(const Clip& clip, const std::vector<FrameDetections>& det
   return EvaluateSequence(EvaluationOptions{}, clip.gt, dets).result;
 }
 
-// On `calm`, the segmentation target (f >= 0.90); measured P 1.000
-// R 0.906 f 0.951 on this clip.
+// On `calm`, the segmentation's accuracy target (f >= 0.90).
 TEST(Pipeline, SegmentationOnCalmClipIsAccurateAndThreadIndependent) {
   const Clip clip = Simulate("calm", 120, 5);
   PipelineConfig config;

@@ -43,21 +43,16 @@ struct RegistrationOptions {
   // low on purpose so that many features are found). R grows with the 4th
   // power of contrast, so against white lane markings 0.001 leaves a dark
   // car on dark asphalt (contrast ~15 grey levels) without corners. 0.0003
-  // [GUESS, measured]: on simulated urban / parked (400 frames) motion
-  // cluster recall 0.932 -> 0.960 / 0.791 -> 0.869 and corner error median
-  // 0.052 -> 0.040 / 0.035 -> 0.032 px; 0.0001 gives 0.965 / 0.906 but
-  // 1.6 times the tracks (KLT time) on urban.
+  // [GUESS]: finds such cars; 0.0001 finds a few more for 1.6 times the
+  // tracks (docs/measurements.md).
   double quality_level = 0.0003;
   // Förstner roundness q = 4 det M / (tr M)^2 in [0, 1]; corners with a
   // smaller q are dropped (ip_fop default 0.3; 0 disables the filter).
   double min_roundness = 0.3;
   // Corners closer than this to the image border are not detected, px
   // [GUESS, measured; the least cornerSubPix's window allows]. Vehicles
-  // driving along the frame edge have their corners there: on simulated
-  // calm two buses along the bottom edge had < 3 vectors. Motion cluster
-  // recall on urban / parked / calm (400 frames) 8 -> 6: calm 0.926 ->
-  // 0.945; 6 -> 3: 0.984 -> 0.987 / 0.940 -> 0.947 / 0.969 -> 0.981 with
-  // spurious clusters 0.08 -> 0.07 / 0.08 -> 0.07 / 0.03 -> 0.03 per frame.
+  // driving along the frame edge have their corners there; with a wider
+  // border they get too few vectors (docs/measurements.md).
   int border_px = 3;
   // Denser corners near moving features: around the points given by
   // TrackManager::SetDenseHints (the motion stage passes its motion
@@ -68,12 +63,11 @@ struct RegistrationOptions {
   // ground and of its neighbours that its edges drag along; with
   // min_distance_px they keep new corners off the car. Tracks started this
   // way stay out of the homography fit: near a moving object they are
-  // dragged by fractions of a pixel. [GUESS, measured in README: motion
-  // detection: simulated parked recall 0.947 -> 0.977]
+  // dragged by fractions of a pixel. [GUESS; docs/measurements.md]
   int dense_min_distance_px = -1;
   // The pass runs on the square tiles of this side that come within
-  // dense_margin_px of a mapped hint [GUESS: 8 and 4; 16 and 10 gave parked
-  // recall 0.979 with 6 % more tracks].
+  // dense_margin_px of a mapped hint [GUESS: 8 and 4; larger tiles cost
+  // more tracks for no recall].
   int dense_tile_px = 8;
   // Tracks from the dense pass are counted apart: max_features regular
   // tracks plus up to this many dense-born ones, so that the pass still runs

@@ -1,5 +1,5 @@
 // Deterministic top-view aerial video simulator with exact ground truth
-// (issue 3; STYLE.md rule 8). It reproduces the situations of Teutsch,
+// (STYLE.md rule 8). It reproduces the situations of Teutsch,
 // Krueger, Beyerer 2017, Sec. 4 and Fig. 13-14 (dense traffic, occlusion by
 // trees, parked cars next to moving ones, textured ground, overtaking pairs,
 // turning vehicles) in a metric world seen by a moving UAV camera.
@@ -116,11 +116,11 @@ struct SimulationOptions {
   double block_size_m = 130;         // road grid spacing; a guess giving 2-3 roads per view
   double light_cycle_s = 40;         // traffic light period (half per direction); guess
   // overtake: the slower partner's desired speed is the faster's minus this
-  // +- 2 km/h (issue 3: ~10 km/h relative speed).
+  // +- 2 km/h (~10 km/h relative speed, as in the paper's overtaking pairs).
   double overtake_relative_kmh = 10;
 
   // Camera platform.
-  double platform_speed_mps = 20;   // UAV ground speed (issue 3: ~20 m/s)
+  double platform_speed_mps = 20;   // UAV ground speed (a small fixed-wing UAV, ~20 m/s)
   double flight_radius_m = 250;     // circular flight path radius; guess
   double rotation_deg_per_s = 1.0;  // slow yaw drift; guess
   double zoom_amplitude = 0.03;     // relative scale oscillation (altitude change); guess

@@ -31,7 +31,7 @@ double MeanMoving(const std::string& preset, int seed, int frames) {
   return double(moving) / n;
 }
 
-// Issue 3: urban 10-20 moving vehicles, dense ~40, calm a few; averaged over
+// The presets' specification: urban 10-20 moving vehicles, dense ~40, calm a few; averaged over
 // seeds because one view may hold one road more or less than another.
 TEST(SimulatorSlowTest, PresetVehicleCountsAt1280x720) {
   double urban = 0, dense = 0, calm = 0;
