@@ -10,6 +10,7 @@
 #include <set>
 #include <vector>
 
+#include "aerostack/testing/motion_frames.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 
@@ -60,12 +61,7 @@ MotionFrame MakeFrame(int index, const std::vector<Track>& tracks, double roi_al
     std::sort(vy.begin(), vy.end());
     c.velocity = {vx[vx.size() / 2], vy[vy.size() / 2]};
     c.direction_rad = std::atan2(c.velocity.y, c.velocity.x);
-    c.box = Pad(BoundingBox(points), 2.0);
-    c.oriented = OrientedBoundingBox(points, c.direction_rad);
-    c.roi = c.oriented;
-    c.roi.length += 2 * roi_along;
-    c.roi.width += 2 * roi_across;
-    c.roi_box = c.roi.Hull();
+    testing::SetClusterGeometry(points, c.direction_rad, roi_along, roi_across, &c);
   }
   return f;
 }
@@ -108,9 +104,11 @@ TEST(StackingOptionsTest, DefaultsAreValidAndEnumsRoundTrip) {
   EXPECT_FALSE(FromString("random", &parsed));
   OptionSet set(StackingOptions::kSection);
   o.DescribeFields(&set);
-  set.SetFromText("arrangement", "accumulation");
-  EXPECT_EQ(o.arrangement, StackArrangement::kAccumulation);
-  EXPECT_THROW(set.SetFromText("arrangement", "off"), Error);
+  set.SetFromText("init", "kmeans");
+  EXPECT_EQ(o.init, StackInit::kKMeans);
+  EXPECT_THROW(set.SetFromText("init", "random"), Error);
+  // One key per setting: the arrangement is pipeline.stacking's.
+  EXPECT_THROW(set.SetFromText("arrangement", "accumulation"), Error);
 }
 
 TEST(StackingOptionsTest, HMinAtOrAboveACircularBufferIsRejectedByName) {
