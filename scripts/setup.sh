@@ -11,7 +11,7 @@ PACKAGES=(
   libopencv-dev libopencv-contrib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev libtbb-dev libeigen3-dev
-  ffmpeg gnuplot-nox clang
+  ffmpeg libavutil-dev gnuplot-nox clang
 )
 
 missing=()

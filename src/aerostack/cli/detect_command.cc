@@ -13,6 +13,7 @@
 #include "aerostack/cli/run_report.h"
 #include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/pipeline/runner.h"
+#include "aerostack/util/atomic_file.h"
 #include "aerostack/util/logging.h"
 #include "aerostack/util/stop_signal.h"
 
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 
 struct DetectFlags {
   std::string input;
-  std::string out, json, video, gt, write_homographies, dump_motion, dump_stacks;
+  std::string out, json, video, gt, write_homographies, dump_motion, dump_stacks, summary_json;
   std::vector<int> dump_frames;
   bool one_based = false, gt_one_based = false, no_progress = false;
   std::optional<int> first_frame, max_frames;
@@ -40,6 +41,8 @@ CommandRun SetUp(CLI::App* sub) {
                   "detections as MOTChallenge CSV (frame,id,x,y,w,h,conf,-1,-1,-1)");
   sub->add_option("--json", f->json, "detections as JSON Lines, one object per frame");
   sub->add_option("--video", f->video, "annotated video (.mp4 or .avi)");
+  sub->add_option("--summary-json", f->summary_json,
+                  "the run's summary as JSON (frames, skipped frames, decoder messages, timing)");
   sub->add_option("--gt", f->gt,
                   "ground truth (MOT gt or frame,x,y,w,h) to score against; found automatically "
                   "beside frames written by `aerostack simulate`");
@@ -118,9 +121,13 @@ CommandRun SetUp(CLI::App* sub) {
     outputs.keep_detections = gt.has_value();
     outputs.keep_homographies = moving.has_value();
 
+    if (!f->summary_json.empty()) CheckWritableOutputPath(f->summary_json);
     InstallStopSignalHandlers();
     const PipelineRunSummary summary = RunPipeline(options.pipeline, source.get(), outputs);
-    if (!summary.truncation_message.empty()) LogWarning("{}", summary.truncation_message);
+    for (const std::string& line : InputProblemLines(summary, f->input)) LogWarning("{}", line);
+    if (!f->summary_json.empty()) {
+      WriteFileAtomically(f->summary_json, FormatRunSummaryJson(options.pipeline, summary, f->input));
+    }
     if (summary.interrupted)
       LogWarning("interrupted after {} frames; outputs hold every finished frame", summary.frames);
     std::fputs(FormatRunSummary(options.pipeline, summary).c_str(), stdout);
@@ -134,7 +141,7 @@ CommandRun SetUp(CLI::App* sub) {
                  stdout);
       std::printf("ground truth: %s\n", gt_path.c_str());
     }
-    for (const auto& p : {f->out, f->json, f->video, f->write_homographies}) {
+    for (const auto& p : {f->out, f->json, f->video, f->write_homographies, f->summary_json}) {
       if (!p.empty()) std::printf("wrote %s\n", p.c_str());
     }
     return summary.interrupted ? 130 : 0;

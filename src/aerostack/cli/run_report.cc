@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <fmt/core.h>
+#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 #include "aerostack/evaluation/report.h"
@@ -28,12 +29,78 @@ std::string FormatRunSummary(const PipelineConfig& config, const PipelineRunSumm
   return out + "\n";
 }
 
+std::vector<std::string> InputProblemLines(const PipelineRunSummary& s, const std::string& input) {
+  std::vector<std::string> lines;
+  if (s.skipped_frames > 0) {
+    lines.push_back(fmt::format("{}: {} frame{} did not decode and {} skipped: {}", input,
+                                s.skipped_frames, s.skipped_frames == 1 ? "" : "s",
+                                s.skipped_frames == 1 ? "was" : "were",
+                                FormatFrameRanges(s.skipped)));
+  }
+  if (!s.truncation_message.empty()) lines.push_back(s.truncation_message);
+  const FfmpegLogCounts& log = s.decoder_log;
+  if (log.errors + log.warnings > 0) {
+    std::string text = fmt::format("the decoder reported {} error{} and {} warning{} (-v shows each",
+                                   log.errors, log.errors == 1 ? "" : "s", log.warnings,
+                                   log.warnings == 1 ? "" : "s");
+    text += log.last_error.empty() ? ")" : fmt::format("; the last: '{}')", log.last_error);
+    if (lines.empty()) {
+      lines.push_back(fmt::format("{}: {}; every frame decoded", input, text));
+    } else {
+      lines.front() += "; " + text;
+    }
+  }
+  if (s.timing.irregular_timing()) lines.push_back(input + ": " + s.timing.Message());
+  if (s.timestamps_repaired > 0) {
+    lines.push_back(fmt::format(
+        "{}: {} frame timestamp{} missing or not after the previous frame's; those frames' "
+        "times follow the frame rate",
+        input, s.timestamps_repaired, s.timestamps_repaired == 1 ? " was" : "s were"));
+  }
+  return lines;
+}
+
+std::string FormatRunSummaryJson(const PipelineConfig& config, const PipelineRunSummary& s,
+                                 const std::string& input) {
+  const auto ranges = [](const std::vector<FrameRange>& rs) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const FrameRange& r : rs) a.push_back({r.first, r.last});
+    return a;
+  };
+  nlohmann::json j;
+  j["input"] = input;
+  j["method"] = ToString(config.pipeline.method);
+  j["stacking"] = ToString(config.pipeline.stacking);
+  j["frames_processed"] = s.frames;
+  j["last_frame"] = s.last_frame;
+  j["seconds"] = s.seconds;
+  j["detections"] = s.detections;
+  j["interrupted"] = s.interrupted;
+  j["unregistered_frames"] = s.unregistered_frames;
+  j["skipped_frames"] = s.skipped_frames;
+  j["skipped"] = ranges(s.skipped);
+  j["truncated"] = !s.truncation_message.empty();
+  if (!s.truncation_message.empty()) j["truncation"] = s.truncation_message;
+  j["decoder_errors"] = s.decoder_log.errors;
+  j["decoder_warnings"] = s.decoder_log.warnings;
+  j["timing"] = {{"irregular", s.timing.irregular_timing()},
+                 {"intervals", s.timing.intervals},
+                 {"base_interval_s", s.timing.base_interval_s},
+                 {"mean_interval_s", s.timing.mean_interval_s},
+                 {"irregular_intervals", s.timing.irregular},
+                 {"gaps", s.timing.gaps},
+                 {"gap_after", ranges(s.timing.gap_after)},
+                 {"longest_interval_s", s.timing.longest_interval_s},
+                 {"timestamps_repaired", s.timestamps_repaired}};
+  return j.dump(1) + "\n";
+}
+
 EvaluationResult ScoreRun(const EvaluationOptions& options, const GroundTruth& gt,
                           const PipelineRunSummary& run) {
   // Ground truth beyond the processed frames (a shorter or truncated video,
   // --max-frames) is not scored: those frames were never seen.
   EvaluationOptions scored = options;
-  const int last_processed = static_cast<int>(run.frames) - 1;
+  const int last_processed = run.last_frame >= 0 ? run.last_frame : static_cast<int>(run.frames) - 1;
   if (gt.MaxFrame() > last_processed &&
       (scored.last_frame < 0 || scored.last_frame > last_processed)) {
     LogWarning("ground truth reaches frame {} but only frames 0..{} were processed; scoring those",

@@ -1,5 +1,6 @@
 #include "aerostack/io/detections.h"
 
+#include <cmath>
 #include <map>
 
 #include <fmt/core.h>
@@ -14,7 +15,7 @@ namespace {
 class MotCsvWriter : public DetectionWriter {
  public:
   MotCsvWriter(const std::string& path, bool one_based) : file_(path), one_based_(one_based) {}
-  void WriteFrame(int frame, const std::vector<Detection>& detections) override {
+  void WriteFrame(int frame, const std::vector<Detection>& detections, double) override {
     std::string text;
     const int f = frame + (one_based_ ? 1 : 0);
     for (const auto& d : detections) {
@@ -34,9 +35,10 @@ class MotCsvWriter : public DetectionWriter {
 class JsonLinesWriter : public DetectionWriter {
  public:
   explicit JsonLinesWriter(const std::string& path) : file_(path) {}
-  void WriteFrame(int frame, const std::vector<Detection>& detections) override {
+  void WriteFrame(int frame, const std::vector<Detection>& detections, double time_s) override {
     nlohmann::json j;
     j["frame"] = frame;
+    if (time_s >= 0) j["t_s"] = std::round(time_s * 1e6) / 1e6;
     j["detections"] = nlohmann::json::array();
     for (const auto& d : detections) {
       nlohmann::json o = {{"x", d.box.x},         {"y", d.box.y},     {"w", d.box.w},

@@ -4,8 +4,10 @@
 //   detections). Frames are 0-based (as everywhere in aerostack) unless the
 //   writer is told to write 1-based frames (MOTChallenge's own convention).
 // JSON Lines: one object per frame:
-//   {"frame":0,"detections":[{"x":..,"y":..,"w":..,"h":..,"score":..,
+//   {"frame":0,"t_s":0.0,"detections":[{"x":..,"y":..,"w":..,"h":..,"score":..,
 //     "method":"segmentation","source":"stack","stack_id":3}]}
+//   t_s is the frame's time in seconds since frame 0 (from the video's
+//   timestamps; rounded to microseconds), left out when not given.
 // Both writers append one frame at a time and flush, so an interrupted run
 // keeps every finished frame (see util/atomic_file.h).
 #pragma once
@@ -31,7 +33,9 @@ struct Detection {
 class DetectionWriter {
  public:
   virtual ~DetectionWriter() = default;
-  virtual void WriteFrame(int frame, const std::vector<Detection>& detections) = 0;
+  // `time_s` < 0: the frame's time is unknown (the CSV never holds it).
+  virtual void WriteFrame(int frame, const std::vector<Detection>& detections,
+                          double time_s = -1) = 0;
   virtual void Commit() = 0;
 };
 
@@ -41,6 +45,7 @@ std::unique_ptr<DetectionWriter> MakeJsonLinesWriter(const std::string& path);
 struct FrameDetections {
   int frame = 0;
   std::vector<Detection> detections;
+  double time_s = -1;  // seconds since frame 0; < 0 = unknown
 };
 
 // Reads MOT CSV detections (also accepts MOT gt lines: the 7th column is

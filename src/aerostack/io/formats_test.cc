@@ -127,6 +127,24 @@ TEST(Detections, JsonLinesOneObjectPerFrame) {
   EXPECT_EQ(l1, "{\"detections\":[],\"frame\":1}");
 }
 
+TEST(Detections, JsonLinesCarryTheFrameTimeInMicroseconds) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string path = dir + "/t.jsonl";
+  auto w = MakeJsonLinesWriter(path);
+  w->WriteFrame(0, {}, 0.0);
+  w->WriteFrame(3, {}, 0.1200000004);   // 120 ms, float noise below 1 us dropped
+  w->WriteFrame(4, {}, 43.8812345678);  // rounded to the microsecond
+  w->Commit();
+  std::ifstream in(path);
+  std::string l0, l1, l2;
+  std::getline(in, l0);
+  std::getline(in, l1);
+  std::getline(in, l2);
+  EXPECT_EQ(l0, "{\"detections\":[],\"frame\":0,\"t_s\":0.0}");
+  EXPECT_EQ(l1, "{\"detections\":[],\"frame\":3,\"t_s\":0.12}");
+  EXPECT_EQ(l2, "{\"detections\":[],\"frame\":4,\"t_s\":43.881235}");
+}
+
 TEST(Homographies, RoundTrip) {
   const std::string dir = testing::MakeTempDir();
   const Homography H(1.01, 0.02, 3.5, -0.01, 0.99, -2.25, 1e-6, -2e-6, 1);

@@ -81,7 +81,7 @@ TEST(FrameSource, TruncatedVideoDeliversDecodedFramesAndSaysWhere) {
   EXPECT_LT(n, 40);
   if (source->frame_count() > n) {
     EXPECT_TRUE(source->truncated());
-    EXPECT_THAT(source->truncation_message(), HasSubstr("ended at frame"));
+    EXPECT_THAT(source->truncation_message(), HasSubstr("video ended after frame"));
   }
 }
 
@@ -144,6 +144,95 @@ TEST(FrameSource, PatternAndRange) {
   std::vector<int> values;
   while (source->Read(&frame)) values.push_back(frame.at<uint8_t>(0, 0));
   EXPECT_EQ(values, (std::vector<int>{1, 2, 3}));
+}
+
+
+// Frames f0..f5 with value 10 * index; f0 is random bytes, f2 a PNG whose
+// data after the signature is zeroed.
+std::string FolderWithDamagedImages() {
+  const std::string dir = testing::MakeTempDir();
+  for (int i = 0; i < 6; ++i) {
+    cv::imwrite(dir + "/f" + std::to_string(i) + ".png", cv::Mat(16, 24, CV_8UC1, cv::Scalar(10 * i)));
+  }
+  {
+    std::ofstream out(dir + "/f0.png", std::ios::binary | std::ios::trunc);
+    std::mt19937 rng(3);
+    for (int i = 0; i < 300; ++i) out.put(static_cast<char>(rng()));
+  }
+  {
+    std::fstream f(dir + "/f2.png", std::ios::binary | std::ios::in | std::ios::out);
+    f.seekp(8);
+    for (int i = 8; i < static_cast<int>(fs::file_size(dir + "/f2.png")); ++i) f.put('\0');
+  }
+  return dir;
+}
+
+TEST(FrameSource, FolderSkipsImagesThatDoNotDecode) {
+  auto source = FrameSource::Open(FolderWithDamagedImages());
+  cv::Mat frame;
+  std::vector<int> indices, values;
+  std::vector<double> times;
+  while (source->Read(&frame)) {
+    indices.push_back(source->frame_index());
+    values.push_back(frame.at<uint8_t>(0, 0));
+    times.push_back(source->frame_time_s());
+  }
+  EXPECT_EQ(indices, (std::vector<int>{1, 3, 4, 5}));
+  EXPECT_EQ(values, (std::vector<int>{10, 30, 40, 50}));
+  EXPECT_EQ(times, (std::vector<double>{1 / 25.0, 3 / 25.0, 4 / 25.0, 5 / 25.0}));
+  EXPECT_EQ(source->skipped(), (std::vector<FrameRange>{{0, 0}, {2, 2}}));
+  EXPECT_FALSE(source->truncated());
+}
+
+TEST(FrameSource, RangeKeepsGapsAndCountsFromFirstFrame) {
+  FrameSourceOptions options;
+  options.first_frame = 1;
+  options.max_frames = 4;  // frames 1..4, of which 2 does not decode
+  options.fps = 10;
+  auto source = FrameSource::Open(FolderWithDamagedImages(), options);
+  cv::Mat frame;
+  std::vector<int> indices, values;
+  std::vector<double> times;
+  while (source->Read(&frame)) {
+    indices.push_back(source->frame_index());
+    values.push_back(frame.at<uint8_t>(0, 0));
+    times.push_back(source->frame_time_s());
+  }
+  EXPECT_EQ(indices, (std::vector<int>{0, 2, 3}));
+  EXPECT_EQ(values, (std::vector<int>{10, 30, 40}));
+  ASSERT_EQ(times.size(), 3u);
+  EXPECT_NEAR(times[0], 0.0, 1e-12);
+  EXPECT_NEAR(times[1], 0.2, 1e-12);
+  EXPECT_NEAR(times[2], 0.3, 1e-12);
+  EXPECT_EQ(source->skipped(), (std::vector<FrameRange>{{1, 1}}));
+}
+
+TEST(FrameSource, FolderOfOnlyDamagedImagesIsAnError) {
+  const std::string dir = testing::MakeTempDir();
+  for (int i = 0; i < 2; ++i) std::ofstream(dir + "/f" + std::to_string(i) + ".png") << "not a png";
+  EXPECT_THAT(ErrorOf([&] { FrameSource::Open(dir); }), HasSubstr("none of its 2 image files decodes"));
+}
+
+TEST(FrameSource, VideoFramesCarryTheirTimestamps) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string path = dir + "/clip.avi";
+  {
+    cv::VideoWriter w(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 20, {64, 48}, false);
+    ASSERT_TRUE(w.isOpened());
+    for (int i = 0; i < 30; ++i) w.write(cv::Mat(48, 64, CV_8UC1, cv::Scalar(4 * i)));
+  }
+  auto source = FrameSource::Open(path);
+  cv::Mat frame;
+  int n = 0;
+  while (source->Read(&frame)) {
+    EXPECT_EQ(source->frame_index(), n);
+    EXPECT_NEAR(source->frame_time_s(), n / 20.0, 1e-6) << "frame " << n;
+    ++n;
+  }
+  EXPECT_EQ(n, 30);
+  EXPECT_TRUE(source->skipped().empty());
+  EXPECT_EQ(source->timestamps_repaired(), 0);
+  EXPECT_FALSE(source->truncated());
 }
 
 }  // namespace

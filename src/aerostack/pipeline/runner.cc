@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aerostack/io/homography_io.h"
 #include "aerostack/motion/motion_output.h"
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
@@ -41,15 +42,18 @@ class ReadAhead {
     thread_.join();
   }
   // False at the end of the input; rethrows a reader error after the frames
-  // decoded before it.
-  bool Next(cv::Mat* frame) {
+  // decoded before it. *index and *time_s: the source's frame_index() and
+  // frame_time_s() of the frame.
+  bool Next(cv::Mat* frame, int* index, double* time_s) {
     std::unique_lock<std::mutex> lock(mutex_);
     cv_.wait(lock, [this] { return !queue_.empty() || done_; });
     if (queue_.empty()) {
       if (error_) std::rethrow_exception(error_);
       return false;
     }
-    *frame = std::move(queue_.front());
+    *frame = std::move(queue_.front().image);
+    *index = queue_.front().index;
+    *time_s = queue_.front().time_s;
     queue_.pop_front();
     cv_.notify_all();
     return true;
@@ -61,10 +65,12 @@ class ReadAhead {
       for (;;) {
         cv::Mat frame;
         if (!source_->Read(&frame)) break;
+        const int index = source_->frame_index();
+        const double time_s = source_->frame_time_s();
         std::unique_lock<std::mutex> lock(mutex_);
         cv_.wait(lock, [this] { return queue_.size() < depth_ || stop_; });
         if (stop_) break;
-        queue_.push_back(std::move(frame));
+        queue_.push_back({std::move(frame), index, time_s});
         cv_.notify_all();
       }
     } catch (...) {
@@ -81,7 +87,12 @@ class ReadAhead {
   std::thread thread_;
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<cv::Mat> queue_;
+  struct Frame {
+    cv::Mat image;
+    int index;
+    double time_s;
+  };
+  std::deque<Frame> queue_;
   bool done_ = false, stop_ = false;
   std::exception_ptr error_;
 };
@@ -199,19 +210,26 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   };
 
   Stopwatch total;
-  ReadAhead reader(source, 4);
+  auto reader = std::make_unique<ReadAhead>(source, 4);
   cv::Mat frame, canvas;
   FrameResult result;
+  FrameTimingMonitor timing;
+  int frame_index = 0;
+  double frame_time_s = 0;
   try {
     for (;;) {
       Stopwatch wait;
-      if (!reader.Next(&frame)) break;
+      if (!reader->Next(&frame, &frame_index, &frame_time_s)) break;
       summary.read_ms += wait.ElapsedMs();
-      pipeline.Process(frame, &result);
+      pipeline.Process(frame, &result, frame_time_s);
+      result.frame = frame_index;  // the input's index: frames that did not decode leave gaps
+      timing.Add(frame_index, frame_time_s);
+      summary.last_frame = frame_index;
       Stopwatch out;
-      for (auto& w : writers) w->WriteFrame(result.frame, result.detections);
+      for (auto& w : writers) w->WriteFrame(result.frame, result.detections, result.time_s);
       if (homographies) {
-        homographies->Write(FormatEstimatedHomographyLine(result.motion));
+        homographies->Write(
+            FormatHomographyLine(result.frame, EstimatedHomography(result.motion)));
         homographies->Flush();
       }
       const std::vector<GtObject>* gt = nullptr;
@@ -233,7 +251,9 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
       summary.patches += static_cast<long long>(result.patches.size());
       summary.stacked_patches += result.stacked_patches;
       if (!result.motion.registered && result.frame > 0) ++summary.unregistered_frames;
-      if (outputs.keep_detections) summary.frames_out.push_back({result.frame, result.detections});
+      if (outputs.keep_detections) {
+        summary.frames_out.push_back({result.frame, result.detections, result.time_s});
+      }
       if (outputs.keep_homographies) {
         summary.homographies[result.frame] = EstimatedHomography(result.motion);
       }
@@ -250,10 +270,20 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   }
   progress.Finish();
   commit_all();
+  reader.reset();  // the source is idle from here on
   summary.seconds = total.ElapsedMs() / 1000.0;
   summary.fps = summary.seconds > 0 ? summary.frames / summary.seconds : 0;
   summary.stage_ms = pipeline.stage_times();
   if (!summary.interrupted) summary.truncation_message = source->truncation_message();
+  for (const FrameRange& r : source->skipped()) {
+    // Reading ran ahead of an interrupted run; skipped frames beyond the
+    // last processed one were never reached by it.
+    if (r.first <= summary.last_frame) summary.skipped.push_back({r.first, std::min(r.last, summary.last_frame)});
+  }
+  summary.skipped_frames = CountFrames(summary.skipped);
+  summary.timing = timing.Report();
+  summary.timestamps_repaired = source->timestamps_repaired();
+  summary.decoder_log = source->decoder_log();
   return summary;
 }
 

@@ -1,7 +1,10 @@
 // Runs the pipeline over a frame source: reads ahead on a second thread,
 // writes every finished frame to the outputs at once (flushed), draws the
 // annotated video, honours SIGINT/SIGTERM (finishes the frame, commits the
-// outputs) and reports progress and per-stage times.
+// outputs) and reports progress and per-stage times. Each frame keeps the
+// source's index (frames that did not decode leave gaps) and timestamp
+// (FrameResult::time_s, JSON t_s); the summary reports skipped frames,
+// decoder messages and irregular timing.
 #pragma once
 
 #include <functional>
@@ -49,6 +52,12 @@ struct PipelineRunSummary {
   long long unregistered_frames = 0;
   bool interrupted = false;
   std::string truncation_message;   // non-empty if the input ended early
+  std::vector<FrameRange> skipped;  // frames that did not decode (index ranges)
+  long long skipped_frames = 0;
+  int last_frame = -1;              // index of the last processed frame
+  FrameTimingReport timing;         // from the processed frames' timestamps
+  long long timestamps_repaired = 0;  // see FrameSource::frame_time_s()
+  FfmpegLogCounts decoder_log;      // FFmpeg log lines while reading
   std::vector<FrameDetections> frames_out;
   // Frame -> estimated H_curr_from_prev (zeros when unregistered), as in
   // the --write-homographies file.
