@@ -1,5 +1,6 @@
 #include "aerostack/cli/run_report.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <fmt/core.h>
@@ -40,9 +41,13 @@ std::vector<std::string> InputProblemLines(const PipelineRunSummary& s, const st
   if (!s.truncation_message.empty()) lines.push_back(s.truncation_message);
   const FfmpegLogCounts& log = s.decoder_log;
   if (log.errors + log.warnings > 0) {
-    std::string text = fmt::format("the decoder reported {} error{} and {} warning{} (-v shows each",
-                                   log.errors, log.errors == 1 ? "" : "s", log.warnings,
-                                   log.warnings == 1 ? "" : "s");
+    std::string text = "the decoder reported ";
+    if (log.errors > 0) text += fmt::format("{} error{}", log.errors, log.errors == 1 ? "" : "s");
+    if (log.errors > 0 && log.warnings > 0) text += " and ";
+    if (log.warnings > 0) {
+      text += fmt::format("{} warning{}", log.warnings, log.warnings == 1 ? "" : "s");
+    }
+    text += " (-v shows each";
     text += log.last_error.empty() ? ")" : fmt::format("; the last: '{}')", log.last_error);
     if (lines.empty()) {
       lines.push_back(fmt::format("{}: {}; every frame decoded", input, text));
@@ -62,6 +67,7 @@ std::vector<std::string> InputProblemLines(const PipelineRunSummary& s, const st
 
 std::string FormatRunSummaryJson(const PipelineConfig& config, const PipelineRunSummary& s,
                                  const std::string& input) {
+  const auto us = [](double s) { return std::round(s * 1e6) / 1e6; };
   const auto ranges = [](const std::vector<FrameRange>& rs) {
     nlohmann::json a = nlohmann::json::array();
     for (const FrameRange& r : rs) a.push_back({r.first, r.last});
@@ -85,14 +91,14 @@ std::string FormatRunSummaryJson(const PipelineConfig& config, const PipelineRun
   j["decoder_warnings"] = s.decoder_log.warnings;
   j["timing"] = {{"irregular", s.timing.irregular_timing()},
                  {"intervals", s.timing.intervals},
-                 {"base_interval_s", s.timing.base_interval_s},
-                 {"mean_interval_s", s.timing.mean_interval_s},
+                 {"base_interval_s", us(s.timing.base_interval_s)},
+                 {"mean_interval_s", us(s.timing.mean_interval_s)},
                  {"irregular_intervals", s.timing.irregular},
                  {"gaps", s.timing.gaps},
                  {"gap_after", ranges(s.timing.gap_after)},
-                 {"longest_interval_s", s.timing.longest_interval_s},
+                 {"longest_interval_s", us(s.timing.longest_interval_s)},
                  {"timestamps_repaired", s.timestamps_repaired}};
-  return j.dump(1) + "\n";
+  return j.dump() + "\n";
 }
 
 EvaluationResult ScoreRun(const EvaluationOptions& options, const GroundTruth& gt,

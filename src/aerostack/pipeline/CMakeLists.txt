@@ -11,3 +11,5 @@ aerostack_add_test(NAME pipeline/baseline_diff_test SOURCES baseline_diff_test.c
   DEPS aerostack_pipeline)
 aerostack_add_test(NAME pipeline/fault_recovery_test SOURCES fault_recovery_test.cc
   DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation LABELS slow)
+aerostack_add_test(NAME pipeline/damaged_video_test SOURCES damaged_video_test.cc
+  DEPS aerostack_pipeline aerostack_simulation)
