@@ -9,6 +9,7 @@ endfunction()
 
 aerostack_add_fuzzer(fuzz_ground_truth fuzz_ground_truth.cc aerostack_io)
 aerostack_add_fuzzer(fuzz_config fuzz_config.cc aerostack_io)
+aerostack_add_fuzzer(fuzz_frame_source fuzz_frame_source.cc aerostack_io)
 if(TARGET aerostack_detection)
   aerostack_add_fuzzer(fuzz_detector_model fuzz_detector_model.cc aerostack_detection)
 endif()

@@ -2,6 +2,7 @@
 # Builds the libFuzzer targets with clang (ASan + UBSan) and runs each for a
 # bounded time on a scratch copy of its seed corpus in fuzz/corpus/.
 #   scripts/fuzz.sh [SECONDS_PER_TARGET]   (default 60)
+#   TARGETS=fuzz_frame_source scripts/fuzz.sh 600   (one target)
 # A crash stops the script with the fuzzer's report; save the crashing input
 # into fuzz/corpus/<target>/ and add a regression test for it.
 set -euo pipefail
@@ -10,7 +11,7 @@ SECONDS_PER_TARGET=${1:-60}
 BUILD_DIR=${BUILD_DIR:-build-fuzz}
 CXX=clang++ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAEROSTACK_FUZZ=ON \
   -DAEROSTACK_BUILD_TESTS=OFF -DAEROSTACK_BUILD_BENCH=OFF > /dev/null
-targets=(fuzz_ground_truth fuzz_config fuzz_detector_model)
+targets=(${TARGETS:-fuzz_ground_truth fuzz_config fuzz_detector_model fuzz_frame_source})
 cmake --build "$BUILD_DIR" --target "${targets[@]}" -j "$(nproc)"
 for t in "${targets[@]}"; do
   corpus_name=${t#fuzz_}
