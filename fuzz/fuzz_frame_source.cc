@@ -9,16 +9,16 @@
 // nothing else (no crash, hang or other exception). Delivered frames are
 // CV_8UC1 of the announced size with increasing indices and times, and the
 // skipped ranges are ordered and hold no delivered frame.
+#include <unistd.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <string>
-#include <unistd.h>
-
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "aerostack/io/frame_source.h"
 #include "aerostack/util/error.h"

@@ -126,7 +126,8 @@ CommandRun SetUp(CLI::App* sub) {
     const PipelineRunSummary summary = RunPipeline(options.pipeline, source.get(), outputs);
     for (const std::string& line : InputProblemLines(summary, f->input)) LogWarning("{}", line);
     if (!f->summary_json.empty()) {
-      WriteFileAtomically(f->summary_json, FormatRunSummaryJson(options.pipeline, summary, f->input));
+      WriteFileAtomically(f->summary_json,
+                          FormatRunSummaryJson(options.pipeline, summary, f->input));
     }
     if (summary.interrupted)
       LogWarning("interrupted after {} frames; outputs hold every finished frame", summary.frames);

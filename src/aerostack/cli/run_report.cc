@@ -106,7 +106,8 @@ EvaluationResult ScoreRun(const EvaluationOptions& options, const GroundTruth& g
   // Ground truth beyond the processed frames (a shorter or truncated video,
   // --max-frames) is not scored: those frames were never seen.
   EvaluationOptions scored = options;
-  const int last_processed = run.last_frame >= 0 ? run.last_frame : static_cast<int>(run.frames) - 1;
+  const int last_processed =
+      run.last_frame >= 0 ? run.last_frame : static_cast<int>(run.frames) - 1;
   if (gt.MaxFrame() > last_processed &&
       (scored.last_frame < 0 || scored.last_frame > last_processed)) {
     LogWarning("ground truth reaches frame {} but only frames 0..{} were processed; scoring those",

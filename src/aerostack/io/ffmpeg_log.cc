@@ -1,7 +1,7 @@
 #include "aerostack/io/ffmpeg_log.h"
 
-#include <cstdarg>
 #include <algorithm>
+#include <cstdarg>
 #include <cstdio>
 #include <mutex>
 #include <string>
@@ -49,9 +49,8 @@ void Callback(void* avcl, int level, const char* format, va_list args) {
 
 void HandleFfmpegLogLine(int level, std::string_view component, std::string_view message) {
   if (message.empty()) return;
-  const std::string text = component.empty()
-                               ? std::string(message)
-                               : std::string(component) + ": " + std::string(message);
+  const std::string text = component.empty() ? std::string(message)
+                                             : std::string(component) + ": " + std::string(message);
   if (level <= AV_LOG_WARNING) {
     std::lock_guard<std::mutex> lock(g_mutex);
     if (level <= AV_LOG_ERROR) {

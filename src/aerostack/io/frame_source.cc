@@ -102,8 +102,11 @@ class ImageListSource : public FrameSource {
       AddToRanges(static_cast<int>(position_++), &skipped_);
     }
     if (first.empty()) {
-      if (files_.size() == 1) throw Error(files_[0] + ": cannot read image (not an image or corrupt)");
-      throw Error(fmt::format("{}: none of its {} image files decodes", description_, files_.size()));
+      if (files_.size() == 1) {
+        throw Error(files_[0] + ": cannot read image (not an image or corrupt)");
+      }
+      throw Error(
+          fmt::format("{}: none of its {} image files decodes", description_, files_.size()));
     }
     size_ = first.size();
     first_ = std::move(first);

@@ -152,7 +152,8 @@ TEST(FrameSource, PatternAndRange) {
 std::string FolderWithDamagedImages() {
   const std::string dir = testing::MakeTempDir();
   for (int i = 0; i < 6; ++i) {
-    cv::imwrite(dir + "/f" + std::to_string(i) + ".png", cv::Mat(16, 24, CV_8UC1, cv::Scalar(10 * i)));
+    cv::imwrite(dir + "/f" + std::to_string(i) + ".png",
+                cv::Mat(16, 24, CV_8UC1, cv::Scalar(10 * i)));
   }
   {
     std::ofstream out(dir + "/f0.png", std::ios::binary | std::ios::trunc);
@@ -210,7 +211,8 @@ TEST(FrameSource, RangeKeepsGapsAndCountsFromFirstFrame) {
 TEST(FrameSource, FolderOfOnlyDamagedImagesIsAnError) {
   const std::string dir = testing::MakeTempDir();
   for (int i = 0; i < 2; ++i) std::ofstream(dir + "/f" + std::to_string(i) + ".png") << "not a png";
-  EXPECT_THAT(ErrorOf([&] { FrameSource::Open(dir); }), HasSubstr("none of its 2 image files decodes"));
+  EXPECT_THAT(ErrorOf([&] { FrameSource::Open(dir); }),
+              HasSubstr("none of its 2 image files decodes"));
 }
 
 TEST(FrameSource, VideoFramesCarryTheirTimestamps) {

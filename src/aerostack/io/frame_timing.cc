@@ -1,9 +1,9 @@
 #include "aerostack/io/frame_timing.h"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/core.h>
 
 namespace aerostack {
 
@@ -74,11 +74,13 @@ FrameTimingReport FrameTimingMonitor::Report() const {
 std::string FrameTimingReport::Message() const {
   if (!irregular_timing()) return "";
   std::string out = fmt::format(
-      "irregular frame timing: {} of {} frame intervals differ from {:.1f} ms by more than {:.0f} %",
+      "irregular frame timing: {} of {} frame intervals differ from {:.1f} ms by more than {:.0f} "
+      "%",
       irregular, intervals, 1000 * base_interval_s, 100 * kIrregularShare);
   if (gaps > 0) {
-    out += fmt::format("; {} gaps (longest {:.1f} ms after frame {}), after frames {}", gaps,
-                       1000 * longest_interval_s, longest_after_frame, FormatFrameRanges(gap_after));
+    out +=
+        fmt::format("; {} gaps (longest {:.1f} ms after frame {}), after frames {}", gaps,
+                    1000 * longest_interval_s, longest_after_frame, FormatFrameRanges(gap_after));
   }
   return out + fmt::format("; mean rate {:.2f} Hz; times follow the timestamps",
                            mean_interval_s > 0 ? 1.0 / mean_interval_s : 0.0);

@@ -41,13 +41,13 @@ inline constexpr double kIrregularShare = 0.25;
 inline constexpr double kGapFactor = 1.5;
 
 struct FrameTimingReport {
-  long long intervals = 0;       // pairs of consecutive delivered frames
-  double base_interval_s = 0;    // lower quartile of the intervals per index step
-  double mean_interval_s = 0;    // mean interval per index step
-  long long irregular = 0;       // intervals differing from the base by > kIrregularShare
-  long long gaps = 0;            // intervals longer than kGapFactor * base
-  double longest_interval_s = 0;  // per index step
-  int longest_after_frame = -1;  // index of the frame before the longest interval
+  long long intervals = 0;            // pairs of consecutive delivered frames
+  double base_interval_s = 0;         // lower quartile of the intervals per index step
+  double mean_interval_s = 0;         // mean interval per index step
+  long long irregular = 0;            // intervals differing from the base by > kIrregularShare
+  long long gaps = 0;                 // intervals longer than kGapFactor * base
+  double longest_interval_s = 0;      // per index step
+  int longest_after_frame = -1;       // index of the frame before the longest interval
   std::vector<FrameRange> gap_after;  // indices of the frames before each gap
   bool irregular_timing() const { return irregular > 0; }
   // One line naming the irregularity ("" when the timing is regular).

@@ -15,15 +15,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/simulator.h"
@@ -222,9 +221,12 @@ INSTANTIATE_TEST_SUITE_P(Damages, DamagedVideo,
                          ::testing::Values(Damage::kOverwritten, Damage::kCut, Damage::kZeroed),
                          [](const auto& info) {
                            switch (info.param) {
-                             case Damage::kOverwritten: return std::string("BytesOverwritten");
-                             case Damage::kCut: return std::string("CutInsideAPacket");
-                             case Damage::kZeroed: return std::string("ZeroedRange");
+                             case Damage::kOverwritten:
+                               return std::string("BytesOverwritten");
+                             case Damage::kCut:
+                               return std::string("CutInsideAPacket");
+                             case Damage::kZeroed:
+                               return std::string("ZeroedRange");
                            }
                            return std::string();
                          });

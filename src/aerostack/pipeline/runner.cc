@@ -278,7 +278,9 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   for (const FrameRange& r : source->skipped()) {
     // Reading ran ahead of an interrupted run; skipped frames beyond the
     // last processed one were never reached by it.
-    if (r.first <= summary.last_frame) summary.skipped.push_back({r.first, std::min(r.last, summary.last_frame)});
+    if (r.first <= summary.last_frame) {
+      summary.skipped.push_back({r.first, std::min(r.last, summary.last_frame)});
+    }
   }
   summary.skipped_frames = CountFrames(summary.skipped);
   summary.timing = timing.Report();
