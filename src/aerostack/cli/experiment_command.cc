@@ -53,6 +53,7 @@ struct PreparedSequence {
   std::string input;
   std::string gt;
   bool one_based = false;
+  bool estimate_gsd = false;
   double gsd = 0, fps = 0;  // 0 = leave the cell's values
 };
 
@@ -62,6 +63,7 @@ PreparedSequence Prepare(const Experiment& ex, const SequenceSpec& spec) {
     p.input = spec.input;
     p.gt = spec.gt;
     p.one_based = spec.one_based;
+    p.estimate_gsd = spec.estimate_gsd;
     return p;
   }
   CellOptions o;
@@ -141,7 +143,11 @@ CommandRun SetUp(CLI::App* sub) {
       o.all.pipeline.pipeline.threads = 1;
       o.all.Check();
       auto source = FrameSource::Open(seq.input, o.all.input);
-      if (seq.gsd <= 0) ResolveInputParameters(seq.input, *source, PipelineFlags{}, &o.all);
+      if (seq.gsd <= 0) {
+        PipelineFlags flags;
+        if (seq.estimate_gsd) flags.gsd = "auto";
+        ResolveInputParameters(seq.input, *source, flags, &o.all);
+      }
       RunOutputs outputs;
       outputs.progress = false;
       const PipelineRunSummary run = RunPipeline(o.all.pipeline, source.get(), outputs);

@@ -21,6 +21,11 @@ void ResolveInputParameters(const std::string& input, const FrameSource& source,
   }
   if (source.sidecar_dir()) ApplySimulatedScene(*source.sidecar_dir(), flags, options);
   if (options->gsd_given) return;
+  if (!flags.gsd || *flags.gsd != "auto") {
+    LogWarning("{}: no GSD given; assuming {} m/px (set --gsd, or --gsd auto to estimate it)",
+               input, p.gsd_m_per_px);
+    return;
+  }
 
   auto reader = FrameSource::Open(input, options->input);
   std::vector<cv::Mat> frames;

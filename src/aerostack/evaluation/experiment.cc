@@ -99,9 +99,13 @@ SequenceSpec ParseSequence(const toml::table& t, const std::string& name) {
         s.one_based = node.as_boolean()->get();
         continue;
       }
+      if (key == "gsd" && node.is_string() && node.as_string()->get() == "auto") {
+        s.estimate_gsd = true;
+        continue;
+      }
       throw Error(
           fmt::format("{}: unknown key \"{}\" in a file sequence (name, input, gt, "
-                      "one_based)",
+                      "one_based, gsd = \"auto\")",
                       Where(name, node), key));
     }
     if (s.name.empty()) s.name = Trim(s.input.substr(s.input.find_last_of('/') + 1));

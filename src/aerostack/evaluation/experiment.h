@@ -24,6 +24,7 @@
 //   input = "../shared/data/egtest01/egTest01.mp4"
 //   gt = "../shared/data/egtest01/gt_single_target.txt"
 //   one_based = false
+//   gsd = "auto"                 # optional: estimate the GSD from the footage
 //
 //   [grid]                         # axes, expanded in file order
 //   stacking.h_min = [10, 25, 50, 100, 250]
@@ -85,6 +86,9 @@ struct SequenceSpec {
   std::string input;
   std::string gt;
   bool one_based = false;
+  // gsd = "auto": the GSD is estimated from the footage (gsd_estimate.h),
+  // as `aerostack detect --gsd auto` does.
+  bool estimate_gsd = false;
 };
 
 struct AxisValue {
