@@ -11,13 +11,24 @@
 //                              [--presets urban,dense] [--cache DIR]
 //                              [--set section.key=value ...]
 //
+// Peer column: when the environment variable AEROSTACK_PEER_CMD holds a
+// shell command, it runs once per clip on the same MJPEG file, with {video},
+// {frames}, {width} and {height} replaced by the clip's path, length and
+// size, and is timed as a whole process (start to exit). The table then
+// gains `process fps` (each configuration's child process timed the same
+// way: pipeline set-up, model loading, decoding and processing, without the
+// scoring) and `x peer` (process fps / the peer's fps), and a row for the
+// peer. Without the variable these columns are absent.
+//
 // Clips are cached under --cache by preset, size and length, and rendered
 // again when their scene.toml differs from the simulator's current config.
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -32,6 +43,7 @@
 #include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/sequence_writer.h"
+#include "aerostack/util/timer.h"
 
 namespace fs = std::filesystem;
 using namespace aerostack;
@@ -46,6 +58,7 @@ struct Config {
 
 struct Row {
   double fps = 0, peak_rss_mb = 0, f_score = 0, precision = 0, recall = 0;
+  double process_s = 0;  // from the child's start to the end of its run, before scoring
   double read_wait_ms = 0;
   double patches_per_frame = 0;  // search patches (motion ROIs and stacks) detection ran on
   std::vector<std::pair<std::string, double>> stage_ms;  // per frame
@@ -64,6 +77,7 @@ void ApplyAssignments(PipelineConfig* config) {
 
 // Runs one configuration in this (child) process and writes a Row as text.
 std::string RunOne(const Config& c, const std::string& video, const std::string& gt_path) {
+  Stopwatch process;
   PipelineConfig config;
   ApplyAssignments(&config);
   config.pipeline.method = c.method;
@@ -73,13 +87,14 @@ std::string RunOne(const Config& c, const std::string& video, const std::string&
   RunOutputs outputs;
   outputs.progress = false;
   const PipelineRunSummary run = RunPipeline(config, source.get(), outputs);
+  const double process_s = process.ElapsedMs() / 1000.0;
   const GroundTruth gt = ReadGroundTruth(gt_path);
   const EvaluationResult r = EvaluateSequence(EvaluationOptions{}, gt, run.frames_out).result;
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::string text = fmt::format("{} {} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
+  std::string text = fmt::format("{} {} {} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
                                  r.f_score, r.precision, r.recall, run.read_ms / run.frames,
-                                 static_cast<double>(run.patches) / run.frames);
+                                 static_cast<double>(run.patches) / run.frames, process_s);
   for (const auto& [stage, ms] : run.stage_ms.totals()) {
     std::string name = stage;
     for (char& ch : name)
@@ -115,13 +130,49 @@ Row RunInChild(const Config& c, const std::string& video, const std::string& gt)
   Row row;
   std::istringstream in(text);
   in >> row.fps >> row.peak_rss_mb >> row.f_score >> row.precision >> row.recall >> row.read_wait_ms >>
-      row.patches_per_frame;
+      row.patches_per_frame >> row.process_s;
   for (std::string name; in >> name;) {
     double ms = 0;
     in >> ms;
     row.stage_ms.emplace_back(name, ms);
   }
   return row;
+}
+
+// AEROSTACK_PEER_CMD with the clip's fields filled in.
+std::string PeerCommand(std::string command, const std::string& video, int frames, int w, int h) {
+  const std::pair<std::string, std::string> fields[] = {{"{video}", video},
+                                                        {"{frames}", std::to_string(frames)},
+                                                        {"{width}", std::to_string(w)},
+                                                        {"{height}", std::to_string(h)}};
+  for (const auto& [key, value] : fields) {
+    for (size_t at = command.find(key); at != std::string::npos;
+         at = command.find(key, at + value.size())) {
+      command.replace(at, key.size(), value);
+    }
+  }
+  return command;
+}
+
+// Wall-clock seconds of `command` as a whole process (sh -c, output
+// discarded), or a negative value if it fails.
+double TimePeer(const std::string& command) {
+  Stopwatch watch;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      dup2(null, 1);
+      dup2(null, 2);
+    }
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (pid < 0) return -1;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double seconds = watch.ElapsedMs() / 1000.0;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? seconds : -1;
 }
 
 }  // namespace
@@ -149,14 +200,19 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  const char* peer_env = std::getenv("AEROSTACK_PEER_CMD");
+  const std::string peer_cmd = peer_env != nullptr ? peer_env : "";
+  const bool peer = !peer_cmd.empty();
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
   std::printf("# aerostack pipeline benchmark: %d frames per clip, %d cores\n", frames, cores);
   std::string set_text;
   for (const auto& a : g_assignments) set_text += " --set " + a;
   std::printf("# command: pipeline_bench --frames %d --sizes %s --presets %s --methods %s%s\n",
               frames, sizes.c_str(), presets.c_str(), methods.c_str(), set_text.c_str());
-  std::printf("| size | preset | method | stacking | threads | fps | ms/frame by stage | patches/frame | detection ms/patch | read wait | peak RSS MB | P | R | f |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  if (peer) std::printf("# peer (AEROSTACK_PEER_CMD): %s\n", peer_cmd.c_str());
+  std::printf("| size | preset | method | stacking | threads | fps |%s ms/frame by stage | patches/frame | detection ms/patch | read wait | peak RSS MB | P | R | f |\n",
+              peer ? " process fps | x peer |" : "");
+  std::printf("|---|---|---|---|---|---|%s---|---|---|---|---|---|---|---|\n", peer ? "---|---|" : "");
   for (const auto& size : SplitFields(sizes)) {
     int w = 0, h = 0;
     if (!ParseFrameSize(size, &w, &h)) {
@@ -183,6 +239,19 @@ int main(int argc, char** argv) {
         fs::create_directories(dir);
         WriteSimulation(sim, dir.string(), write);
       }
+      double peer_fps = 0;
+      if (peer) {
+        const std::string command = PeerCommand(peer_cmd, video, frames, w, h);
+        const double seconds = TimePeer(command);
+        if (seconds <= 0) {
+          std::fprintf(stderr, "error: peer command failed: %s\n", command.c_str());
+          return 2;
+        }
+        peer_fps = frames / seconds;
+        std::printf("| %dx%d | %s | peer | - | - | - | %.1f | 1.00 | - | - | - | - | - | - | - | - |\n", w,
+                    h, preset.c_str(), peer_fps);
+        std::fflush(stdout);
+      }
       std::vector<Config> configs;
       for (const auto& m : SplitFields(methods)) {
         DetectionMethod method;
@@ -205,11 +274,16 @@ int main(int argc, char** argv) {
             per_patch = fmt::format("{:.3f}", ms / row.patches_per_frame);
           }
         }
-        std::printf("| %dx%d | %s | %s | %s | %s | %.1f | %s | %.1f | %s | %.1f | %.0f | %.3f | %.3f | %.3f |\n",
+        std::string peer_columns;
+        if (peer) {
+          const double process_fps = row.process_s > 0 ? frames / row.process_s : 0;
+          peer_columns = fmt::format(" {:.1f} | {:.2f} |", process_fps, process_fps / peer_fps);
+        }
+        std::printf("| %dx%d | %s | %s | %s | %s | %.1f |%s %s | %.1f | %s | %.1f | %.0f | %.3f | %.3f | %.3f |\n",
                     w, h, preset.c_str(), std::string(ToString(c.method)).c_str(),
                     std::string(ToString(c.stacking)).c_str(),
                     c.threads == 0 ? fmt::format("all ({})", cores).c_str() : "1", row.fps,
-                    stages.c_str(), row.patches_per_frame, per_patch.c_str(), row.read_wait_ms,
+                    peer_columns.c_str(), stages.c_str(), row.patches_per_frame, per_patch.c_str(), row.read_wait_ms,
                     row.peak_rss_mb, row.precision, row.recall, row.f_score);
         std::fflush(stdout);
       }

@@ -1,10 +1,12 @@
 aerostack_add_library(NAME pipeline
-  SOURCES baseline_diff.cc pipeline.cc runner.cc uncovered_motion.cc
+  SOURCES baseline_diff.cc pipeline.cc runner.cc stage_overlap.cc uncovered_motion.cc
   DEPS aerostack_stacking aerostack_detection aerostack_motion aerostack_io opencv_videoio
        Threads::Threads)
 
 aerostack_add_test(NAME pipeline/pipeline_test SOURCES pipeline_test.cc
   DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation)
+aerostack_add_test(NAME pipeline/stage_overlap_test SOURCES stage_overlap_test.cc
+  DEPS aerostack_pipeline aerostack_simulation)
 aerostack_add_test(NAME pipeline/uncovered_motion_test SOURCES uncovered_motion_test.cc
   DEPS aerostack_pipeline)
 aerostack_add_test(NAME pipeline/baseline_diff_test SOURCES baseline_diff_test.cc

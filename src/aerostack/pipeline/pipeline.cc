@@ -76,6 +76,9 @@ void PipelineOptions::DescribeFields(OptionSet* set) {
            Range{0.01, 10.0});
   set->Add("fps", &fps, "frame rate of the input (Hz)", Range{1.0, 1000.0});
   set->Add("threads", &threads, "worker threads; 0 = all cores", Range{0, 256});
+  set->Add("overlap_stages", &overlap_stages,
+           "compute the next frame's registration and motion while the current frame is "
+           "stacked and detected (same results; off when threads = 1)");
 }
 
 void PipelineOptions::Check() const { CheckFields(*this); }
@@ -278,18 +281,33 @@ void Pipeline::SearchUncoveredMotion(const cv::Mat& gray, FrameResult* result) {
   patches_.insert(patches_.end(), uncovered_patches_.begin(), uncovered_patches_.end());
 }
 
+StageTimes Pipeline::stage_times() const {
+  StageTimes all = motion_times_;
+  all.Merge(times_);
+  return all;
+}
+
 void Pipeline::Process(const cv::Mat& gray, FrameResult* result, double time_s) {
+  ProcessMotion(gray, result, time_s);
+  ProcessDetection(gray, result);
+}
+
+void Pipeline::ProcessMotion(const cv::Mat& gray, FrameResult* result, double time_s) {
   AEROSTACK_CHECK(gray.type() == CV_8UC1);
   result->frame = frame_index_++;
   result->time_s = time_s >= 0 ? time_s : result->frame / config_.pipeline.fps;
+  Stopwatch watch;
+  motion_->Process(gray, &result->motion);
+  motion_times_.Add("motion", watch.ElapsedMs());
+}
+
+void Pipeline::ProcessDetection(const cv::Mat& gray, FrameResult* result) {
+  AEROSTACK_CHECK(gray.type() == CV_8UC1);
   result->detections.clear();
   result->patches.clear();
   result->stacked_patches = 0;
-
-  Stopwatch watch;
-  motion_->Process(gray, &result->motion);
   const MotionFrame& motion = result->motion;
-  times_.Add("motion", watch.ElapsedMs());
+  Stopwatch watch;
 
   if (baseline_) {
     watch.Restart();

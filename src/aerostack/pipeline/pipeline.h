@@ -94,6 +94,12 @@ struct PipelineOptions {
   double fps = 25.0;
   // Worker threads for per-patch detection and OpenCV; 0 = all cores.
   int threads = 0;
+  // The runner computes frame t+1's registration and motion vectors while
+  // frame t is stacked and detected (pipeline/stage_overlap.h); the results
+  // are those of frame-by-frame Process(). Off when threads = 1, which then
+  // means one thread. On by default: the motion stage is the longest, and
+  // its serial parts (homography fit, corner selection) leave a core idle.
+  bool overlap_stages = true;
   void DescribeFields(OptionSet* set);
   void Check() const;
 };
@@ -147,9 +153,18 @@ class Pipeline {
   // Processes the next frame (CV_8UC1, constant size). `time_s` is its
   // timestamp in seconds since the first frame; < 0 = frame / pipeline.fps.
   void Process(const cv::Mat& gray, FrameResult* result, double time_s = -1);
+  // Process() in its two halves, called in this order for each frame with
+  // the same *result: ProcessMotion (registration, motion vectors, clusters;
+  // fills frame, time_s and motion) and ProcessDetection (stacking,
+  // detection, postprocessing). They share no state, so ProcessMotion of
+  // frame t+1 may run on another thread while ProcessDetection of frame t
+  // runs (stage_overlap.h); each half on its own stays in frame order.
+  void ProcessMotion(const cv::Mat& gray, FrameResult* result, double time_s = -1);
+  void ProcessDetection(const cv::Mat& gray, FrameResult* result);
   void Reset();
 
-  const StageTimes& stage_times() const { return times_; }
+  // Accumulated ms per stage (both halves).
+  StageTimes stage_times() const;
   const StackManager* stacks() const { return stacks_.get(); }
   StackManager* mutable_stacks() { return stacks_.get(); }  // nullptr when stacking is off
   const PipelineConfig& config() const { return config_; }
@@ -171,7 +186,8 @@ class Pipeline {
   std::unique_ptr<StackManager> stacks_;
   std::unique_ptr<ObjectDetector> detector_;
   std::unique_ptr<BaselineDiffDetector> baseline_;
-  StageTimes times_;
+  StageTimes times_;         // ProcessDetection's stages
+  StageTimes motion_times_;  // ProcessMotion's (kept apart: the halves may run concurrently)
   int frame_index_ = 0;
   // Per-frame buffers, kept alive across frames.
   std::vector<SearchPatch> roi_patches_;      // one per motion cluster, reused

@@ -14,6 +14,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "aerostack/motion/motion_output.h"
+#include "aerostack/pipeline/stage_overlap.h"
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/logging.h"
@@ -203,11 +204,15 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   cv::Mat frame, canvas;
   FrameResult result;
   try {
-    for (;;) {
+    StageOverlap stages(&pipeline);
+    const StageOverlap::ReadFn read = [&](cv::Mat* next, double* /*time_s*/) {
       Stopwatch wait;
-      if (!reader.Next(&frame)) break;
+      const bool more = reader.Next(next);
       summary.read_ms += wait.ElapsedMs();
-      pipeline.Process(frame, &result);
+      return more;
+    };
+    for (;;) {
+      if (!stages.Next(read, &frame, &result)) break;
       Stopwatch out;
       for (auto& w : writers) w->WriteFrame(result.frame, result.detections);
       if (homographies) {
