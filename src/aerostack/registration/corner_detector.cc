@@ -2,16 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
-#if defined(__SSE2__)
-#include <immintrin.h>
-#endif
+#include <cstring>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/timer.h"
 
+// The 8-lane vectors below only live in always-inlined helpers, so no call
+// passes them; -Wpsabi would warn about the ABI of such calls without AVX.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace aerostack {
+
+namespace {
+
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
+
+[[gnu::always_inline]] inline v8f Load8(const float* p) {
+  v8f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+[[gnu::always_inline]] inline void Store8(float* p, v8f v) { std::memcpy(p, &v, sizeof v); }
+[[gnu::always_inline]] inline v8f Broadcast8(float x) { return v8f{x, x, x, x, x, x, x, x}; }
+
+}  // namespace
 
 CornerDetector::CornerDetector(const RegistrationOptions& options) : options_(options) {
   options_.Check();
@@ -46,7 +63,10 @@ void CornerDetector::Resize(cv::Size size) {
   }
 }
 
-void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
+// Compiled for AVX2 and for the build's baseline; the loader picks the one
+// the CPU runs (the results are the same: no FMA, same operation order).
+__attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessStripe(
+    const cv::Mat& gray, int stripe) {
   const int cr0 = stripe * cell_rows_per_stripe_;
   const int cr1 = std::min(cells_y_, cr0 + cell_rows_per_stripe_);
   std::fill(cell_response_.begin() + static_cast<size_t>(cr0) * cells_x_,
@@ -105,26 +125,28 @@ void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
     float* __restrict out = response_.ptr<float>(y) + xb;
     if (first_row_of_cell) std::fill(column_max, column_max + n, 0.f);
     int j = 0;
-#if defined(__SSE2__)
-    // Explicit SSE: GCC does not if-convert the selects of this loop.
-    const __m128 kv = _mm_set1_ps(k), qv = _mm_set1_ps(qmin), four = _mm_set1_ps(4.f);
-    for (; j + 4 <= n; j += 4) {
-      const __m128 sxx = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(xx0 + j), _mm_loadu_ps(xx1 + j)),
-                                    _mm_loadu_ps(xx2 + j));
-      const __m128 sxy = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(xy0 + j), _mm_loadu_ps(xy1 + j)),
-                                    _mm_loadu_ps(xy2 + j));
-      const __m128 syy = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(yy0 + j), _mm_loadu_ps(yy1 + j)),
-                                    _mm_loadu_ps(yy2 + j));
-      const __m128 det = _mm_sub_ps(_mm_mul_ps(sxx, syy), _mm_mul_ps(sxy, sxy));
-      const __m128 tr = _mm_add_ps(sxx, syy);
-      const __m128 tr2 = _mm_mul_ps(tr, tr);
-      const __m128 r = _mm_sub_ps(det, _mm_mul_ps(kv, tr2));
-      const __m128 round = _mm_cmpge_ps(_mm_mul_ps(four, det), _mm_mul_ps(qv, tr2));
-      const __m128 v = _mm_max_ps(_mm_and_ps(round, r), _mm_setzero_ps());
-      _mm_storeu_ps(out + j, v);
-      _mm_storeu_ps(column_max + j, _mm_max_ps(_mm_loadu_ps(column_max + j), v));
+    {
+      // Eight lanes in GCC's vector extension: AVX registers in the AVX2
+      // clone, two SSE registers in the default one (GCC does not if-convert
+      // the selects of the scalar loop). Same operations, same order, as the
+      // scalar tail below.
+      const v8f kv = Broadcast8(k), qv = Broadcast8(qmin), four = Broadcast8(4.f),
+                zero = Broadcast8(0.f);
+      for (; j + 8 <= n; j += 8) {
+        const v8f sxx = Load8(xx0 + j) + Load8(xx1 + j) + Load8(xx2 + j);
+        const v8f sxy = Load8(xy0 + j) + Load8(xy1 + j) + Load8(xy2 + j);
+        const v8f syy = Load8(yy0 + j) + Load8(yy1 + j) + Load8(yy2 + j);
+        const v8f det = sxx * syy - sxy * sxy;
+        const v8f tr = sxx + syy;
+        const v8f tr2 = tr * tr;
+        const v8f r = det - kv * tr2;
+        const v8i keep = (four * det >= qv * tr2) & (r > zero);
+        const v8f v = keep ? r : zero;
+        Store8(out + j, v);
+        const v8f m = Load8(column_max + j);
+        Store8(column_max + j, m > v ? m : v);
+      }
     }
-#endif
     for (; j < n; ++j) {
       const float sxx = xx0[j] + xx1[j] + xx2[j];
       const float sxy = xy0[j] + xy1[j] + xy2[j];
@@ -178,6 +200,25 @@ void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
         for (int s = r.start; s < r.end; ++s) ProcessStripe(gray, s);
       },
       stripes_);
+}
+
+void CornerDetector::SortCandidates() {
+  // Stable LSD radix sort on the 32-bit key in three 11-bit digits; the
+  // input is in cell order, so equal keys stay in cell order.
+  const size_t n = candidates_.size();
+  if (n < 2) return;
+  sort_buffer_.resize(n);
+  Candidate* from = candidates_.data();
+  Candidate* to = sort_buffer_.data();
+  for (int shift = 0; shift < 32; shift += 11) {
+    uint32_t count[2049] = {};
+    for (size_t i = 0; i < n; ++i) ++count[((from[i].key >> shift) & 2047u) + 1];
+    if (count[((from[0].key >> shift) & 2047u) + 1] == n) continue;  // one digit value
+    for (int d = 0; d < 2048; ++d) count[d + 1] += count[d];
+    for (size_t i = 0; i < n; ++i) to[count[(from[i].key >> shift) & 2047u]++] = from[i];
+    std::swap(from, to);
+  }
+  if (from != candidates_.data()) std::copy_n(from, n, candidates_.data());
 }
 
 void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>& existing,
@@ -240,55 +281,59 @@ void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_respo
     std::fill(fill.begin(), fill.end(), -1);
   }
 
+  // Whether a live track blocks a corner is independent of the order in
+  // which corners are taken, so the blocked cells are dropped before the
+  // sort (most strong corners are tracked already); the rest are sorted by
+  // decreasing response, ties by cell, and taken greedily.
+  const float md2 = md * md;
   candidates_.clear();
   for (int c = 0; c < cells; ++c) {
-    if (cell_response_[c] > threshold) candidates_.push_back({cell_response_[c], c});
-  }
-  auto stronger = [](const Candidate& a, const Candidate& b) {
-    return a.response > b.response || (a.response == b.response && a.cell < b.cell);
-  };
-  const float md2 = md * md;
-  fresh_.clear();
-  size_t begin = 0;
-  while (static_cast<int>(fresh_.size()) < max_new && begin < candidates_.size()) {
-    // Sort only the part that the greedy pass is likely to need.
-    const size_t want = std::max<size_t>(64, 2 * static_cast<size_t>(max_new - fresh_.size()));
-    const size_t end = std::min(candidates_.size(), begin + want);
-    if (end < candidates_.size()) {
-      std::nth_element(candidates_.begin() + begin, candidates_.begin() + end, candidates_.end(),
-                       stronger);
-    }
-    std::sort(candidates_.begin() + begin, candidates_.begin() + end, stronger);
-    for (size_t i = begin; i < end && static_cast<int>(fresh_.size()) < max_new; ++i) {
-      const int c = candidates_[i].cell;
-      const cv::Point pixel = CellArgMax(c);
-      const float px = static_cast<float>(pixel.x);
-      const float py = static_cast<float>(pixel.y);
-      const int cx = c % cells_x_;
-      const int cy = c / cells_x_;
-      bool free = true;
-      for (int ny = std::max(0, cy - 1); free && ny <= std::min(cells_y_ - 1, cy + 1); ++ny) {
-        for (int nx = std::max(0, cx - 1); free && nx <= std::min(cells_x_ - 1, cx + 1); ++nx) {
-          const int nc = ny * cells_x_ + nx;
-          for (int t = track_cell_start_[nc]; t < track_cell_start_[nc + 1]; ++t) {
-            const cv::Point2f q = existing[track_order_[t]] - origin;
-            if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) {
-              free = false;
-              break;
-            }
-          }
-          const int a = accepted_in_cell_[nc];
-          if (free && a >= 0) {
-            const cv::Point2f& q = fresh_[a];
-            if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) free = false;
-          }
+    if (!(cell_response_[c] > threshold)) continue;
+    const cv::Point pixel = CellArgMax(c);
+    const float px = static_cast<float>(pixel.x);
+    const float py = static_cast<float>(pixel.y);
+    const int cx = c % cells_x_;
+    const int cy = c / cells_x_;
+    bool free = true;
+    for (int ny = std::max(0, cy - 1); free && ny <= std::min(cells_y_ - 1, cy + 1); ++ny) {
+      const int row = ny * cells_x_;
+      const int t0 = track_cell_start_[row + std::max(0, cx - 1)];
+      const int t1 = track_cell_start_[row + std::min(cells_x_ - 1, cx + 1) + 1];
+      for (int t = t0; t < t1; ++t) {
+        const cv::Point2f q = existing[track_order_[t]] - origin;
+        if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) {
+          free = false;
+          break;
         }
       }
-      if (!free) continue;
-      accepted_in_cell_[c] = static_cast<int32_t>(fresh_.size());
-      fresh_.emplace_back(px, py);
     }
-    begin = end;
+    if (!free) continue;
+    uint32_t bits;
+    std::memcpy(&bits, &cell_response_[c], sizeof bits);
+    candidates_.push_back({~bits, c, pixel.y * size_.width + pixel.x});
+  }
+  SortCandidates();
+  fresh_.clear();
+  for (const Candidate& cand : candidates_) {
+    if (static_cast<int>(fresh_.size()) >= max_new) break;
+    const int c = cand.cell;
+    const float px = static_cast<float>(cand.pixel % size_.width);
+    const float py = static_cast<float>(cand.pixel / size_.width);
+    const int cx = c % cells_x_;
+    const int cy = c / cells_x_;
+    bool free = true;
+    for (int ny = std::max(0, cy - 1); free && ny <= std::min(cells_y_ - 1, cy + 1); ++ny) {
+      for (int nx = std::max(0, cx - 1); free && nx <= std::min(cells_x_ - 1, cx + 1); ++nx) {
+        const int a = accepted_in_cell_[ny * cells_x_ + nx];
+        if (a >= 0) {
+          const cv::Point2f& q = fresh_[a];
+          if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) free = false;
+        }
+      }
+    }
+    if (!free) continue;
+    accepted_in_cell_[c] = static_cast<int32_t>(fresh_.size());
+    fresh_.emplace_back(px, py);
   }
   for (auto& p : fresh_) {
     accepted_in_cell_[cell_of(p.x, p.y)] = -1;

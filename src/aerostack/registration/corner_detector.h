@@ -13,9 +13,11 @@
 //
 // Speed: response, roundness and cell maxima are computed in one fused,
 // vectorised pass over horizontal stripes (cv::parallel_for_) whose scratch
-// rows stay in cache; the position of a cell's maximum is looked up only for
-// the cells the greedy selection visits. All buffers live across frames, so
-// there are no per-frame page faults.
+// rows stay in cache. Whether a live track blocks a cell's strongest pixel
+// does not depend on the greedy order, so blocked cells are dropped first
+// (on a tracked frame most strong corners are tracked already) and only the
+// rest are sorted, by a stable radix sort of the responses. All buffers live
+// across frames, so there are no per-frame page faults.
 #pragma once
 
 #include <cstdint>
@@ -59,10 +61,15 @@ class CornerDetector {
   const CornerTimings& timings() const { return timings_; }
 
  private:
+  // A cell whose strongest pixel no live track blocks; key = ~(bits of its
+  // response), so ascending keys are descending responses.
   struct Candidate {
-    float response;
+    uint32_t key;
     int32_t cell;
+    int32_t pixel;  // y * width + x of the cell's strongest pixel
   };
+  // Sorts candidates_ by key, stably.
+  void SortCandidates();
   void Resize(cv::Size size);
   void ComputeCellMaxima(const cv::Mat& gray);
   void ProcessStripe(const cv::Mat& gray, int stripe);
@@ -86,7 +93,7 @@ class CornerDetector {
   // Live tracks bucketed by cell (CSR), accepted corner per cell (-1 none).
   std::vector<int32_t> track_cell_start_, track_order_;
   std::vector<int32_t> accepted_in_cell_;
-  std::vector<Candidate> candidates_;
+  std::vector<Candidate> candidates_, sort_buffer_;
   std::vector<cv::Point2f> fresh_;
   float threshold_ = 0.f;
   CornerTimings timings_;

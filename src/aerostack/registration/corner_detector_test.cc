@@ -80,6 +80,104 @@ TEST(CornerDetectorTest, SelectionKeepsDistancesThresholdAndCellMaxima) {
   }
 }
 
+// Scalar oracle of the whole selection, in the detector's float arithmetic
+// (Sobel sums, 3x3 tensor sums added row by row, R and q as in the header):
+// per cell of side min_distance_px its first strongest pixel with R > 0 and
+// q >= min_roundness; cells above quality_level * max R in order of
+// decreasing R (ties: lower cell index first), each taken unless within
+// min_distance_px of a live track or an earlier corner (brute force).
+std::vector<cv::Point2f> OracleSelection(const RegistrationOptions& o, const cv::Mat& gray,
+                                         const std::vector<cv::Point2f>& existing, int max_new) {
+  const int w = gray.cols, h = gray.rows, b = o.border_px;
+  cv::Mat gx(h, w, CV_32F, cv::Scalar(0)), gy(h, w, CV_32F, cv::Scalar(0));
+  for (int y = 1; y < h - 1; ++y)
+    for (int x = 1; x < w - 1; ++x) {
+      auto p = [&](int yy, int xx) { return static_cast<int>(gray.at<uint8_t>(yy, xx)); };
+      gx.at<float>(y, x) = static_cast<float>((p(y - 1, x + 1) - p(y - 1, x - 1)) +
+                                              2 * (p(y, x + 1) - p(y, x - 1)) +
+                                              (p(y + 1, x + 1) - p(y + 1, x - 1)));
+      gy.at<float>(y, x) = static_cast<float>((p(y + 1, x - 1) + 2 * p(y + 1, x) + p(y + 1, x + 1)) -
+                                              (p(y - 1, x - 1) + 2 * p(y - 1, x) + p(y - 1, x + 1)));
+    }
+  auto hsum = [&](int y, int x, int which) {
+    float s = 0.f;
+    for (int d = -1; d <= 1; ++d) {
+      const float a = gx.at<float>(y, x + d), c = gy.at<float>(y, x + d);
+      const float v = which == 0 ? a * a : which == 1 ? a * c : c * c;
+      s = d == -1 ? v : s + v;
+    }
+    return s;
+  };
+  cv::Mat r(h, w, CV_32F, cv::Scalar(0));
+  for (int y = b; y < h - b; ++y)
+    for (int x = b; x < w - b; ++x) {
+      float t[3];
+      for (int k = 0; k < 3; ++k) t[k] = hsum(y - 1, x, k) + hsum(y, x, k) + hsum(y + 1, x, k);
+      const float det = t[0] * t[2] - t[1] * t[1];
+      const float tr2 = (t[0] + t[2]) * (t[0] + t[2]);
+      const float v = det - static_cast<float>(o.harris_k) * tr2;
+      r.at<float>(y, x) = v > 0.f && 4.f * det >= static_cast<float>(o.min_roundness) * tr2 ? v : 0.f;
+    }
+  const int cell = o.min_distance_px, cw = (w + cell - 1) / cell, ch = (h + cell - 1) / cell;
+  struct Cand {
+    float r;
+    int cell;
+    cv::Point p;
+  };
+  std::vector<Cand> cands;
+  float best = 0.f;
+  for (int cy = 0; cy < ch; ++cy)
+    for (int cx = 0; cx < cw; ++cx) {
+      Cand c{0.f, cy * cw + cx, {}};
+      for (int y = cy * cell; y < std::min(h, (cy + 1) * cell); ++y)
+        for (int x = cx * cell; x < std::min(w, (cx + 1) * cell); ++x)
+          if (r.at<float>(y, x) > c.r) c = {r.at<float>(y, x), c.cell, {x, y}};
+      best = std::max(best, c.r);
+      cands.push_back(c);
+    }
+  const float threshold = static_cast<float>(o.quality_level) * best;
+  std::erase_if(cands, [&](const Cand& c) { return !(c.r > threshold); });
+  std::stable_sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& c) { return a.r > c.r; });
+  const float md2 = static_cast<float>(o.min_distance_px * o.min_distance_px);
+  auto near = [&](cv::Point2f a, cv::Point2f c) {
+    return (a.x - c.x) * (a.x - c.x) + (a.y - c.y) * (a.y - c.y) < md2;
+  };
+  std::vector<cv::Point2f> out;
+  for (const Cand& c : cands) {
+    if (static_cast<int>(out.size()) >= max_new) break;
+    const cv::Point2f p(static_cast<float>(c.p.x), static_cast<float>(c.p.y));
+    bool free = true;
+    for (const auto& e : existing) free = free && !near(e, p);
+    for (const auto& q : out) free = free && !near(q, p);
+    if (free) out.push_back(p);
+  }
+  return out;
+}
+
+// The fused SIMD response, the track prefilter and the radix-sorted greedy
+// pass against the scalar brute-force oracle: the same corners in the same
+// order, with many live tracks, with a budget that stops the pass early and
+// with one that does not, and with equal responses (a repeated pattern).
+TEST(CornerDetectorTest, SelectionEqualsScalarBruteForceOracle) {
+  RegistrationOptions options;
+  cv::Mat tiled;
+  cv::repeat(Texture({40, 24}, 5), 8, 8, tiled);
+  for (const cv::Mat& gray : {Texture({333, 251}, 11), tiled}) {
+    cv::RNG rng(3);
+    std::vector<cv::Point2f> existing;
+    for (int i = 0; i < 1500; ++i)
+      existing.emplace_back(rng.uniform(-3.f, gray.cols + 3.f), rng.uniform(-3.f, gray.rows + 3.f));
+    for (int budget : {50, 100000}) {
+      CornerDetector detector(options);
+      std::vector<cv::Point2f> corners;
+      detector.Detect(gray, existing, budget, &corners, /*refine=*/false);
+      const std::vector<cv::Point2f> expected = OracleSelection(options, gray, existing, budget);
+      ASSERT_GT(expected.size(), 40u);
+      EXPECT_EQ(corners, expected) << "budget " << budget << " size " << gray.size();
+    }
+  }
+}
+
 TEST(CornerDetectorTest, SubpixelCornersOfBlurredSquares) {
   // Squares covering pixels [x0, x0 + 20) have their corners at x0 - 0.5 in
   // OpenCV's pixel-centre coordinates.

@@ -60,6 +60,10 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
            "KLT pyramid levels when starting from the predicted position (-1 = lk_levels); "
            "a frame that does not register is tracked again with lk_levels",
            Range{-1, 8});
+  set->Add("lk_adapt_error_px", &lk_adapt_error_px,
+           "one KLT level more in the next frame when the median error of the predicted "
+           "positions of the inliers exceeds this, px (0 = never)",
+           Range{0.0, 1000.0});
   set->Add("lk_iterations", &lk_iterations, "KLT iterations per level", Range{1, 1000});
   set->Add("lk_epsilon", &lk_epsilon, "KLT convergence, px", Range{1e-6, 10.0});
   set->Add("lk_min_eigen", &lk_min_eigen, "KLT minimum eigenvalue (OpenCV units)", Range{0.0, 1.0});

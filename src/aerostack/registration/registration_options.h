@@ -97,12 +97,19 @@ struct RegistrationOptions {
   int lk_levels = 3;
   // Levels used when KLT starts from the position the previous homography
   // predicts (predict_motion): what is left to find is the object's own
-  // motion (<= ~3 px/frame at 0.3 m/px, 25 Hz) plus jitter, which one level
-  // of an 11 px window covers. If that frame does not register, KLT runs
-  // again with lk_levels. [GUESS] 1: the simulated presets register as
-  // accurately as with 3 and KLT takes about half the time
-  // (bench/motion_accuracy_bench); -1 = always lk_levels.
-  int lk_levels_predicted = 1;
+  // motion (<= ~3 px/frame at 0.3 m/px, 25 Hz) plus jitter, which the full-
+  // resolution 11 px window covers. If that frame does not register, KLT
+  // runs again with lk_levels. [GUESS, measured in bench/motion_accuracy_bench:
+  // 0 registers the simulated presets as accurately as 1 and 3, with the
+  // same cluster recall, and a level costs as much KLT time as the full
+  // resolution]; -1 = always lk_levels.
+  int lk_levels_predicted = 0;
+  // Adaptive depth: when the median distance, over the inliers, between a
+  // track's predicted and tracked position exceeds this (the camera motion
+  // changed by more than the prediction covers), the next frame tracks with
+  // one level more than lk_levels_predicted; 0 = never [GUESS: 1 px, a fifth
+  // of the 11 px window's half-width].
+  double lk_adapt_error_px = 1.0;
   int lk_iterations = 20;
   double lk_epsilon = 0.03;
   // Minimum eigenvalue of the LK normal matrix (OpenCV default 1e-4).

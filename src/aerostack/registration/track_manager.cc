@@ -42,6 +42,7 @@ void TrackManager::DropAllTracks() {
   chain_depth_ = 0;
   last_registered_ = false;
   last_H_ = Homography::eye();
+  extra_levels_ = 0;
 }
 
 void TrackManager::Reset() {
@@ -121,6 +122,22 @@ void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& re
   }
   timings_.dense_detected = static_cast<int>(fresh_.size() - first_dense);
   timings_.dense_ms = watch.ElapsedMs();
+}
+
+bool TrackManager::PredictionMissed(const HomographyEstimate& est) {
+  if (!(options_.lk_adapt_error_px > 0) || !last_registered_) return false;
+  // Every 4th inlier is plenty for a median.
+  prediction_errors_.clear();
+  const int m = static_cast<int>(good_index_.size());
+  for (int j = 0; j < m; j += 4) {
+    if (!good_inlier_[j]) continue;
+    const cv::Point2d d = cv::Point2d(good_curr_[j]) - Apply(last_H_, cv::Point2d(good_prev_[j]));
+    prediction_errors_.push_back(d.x * d.x + d.y * d.y);
+  }
+  if (prediction_errors_.empty() || !est.success) return false;
+  const auto mid = prediction_errors_.begin() + prediction_errors_.size() / 2;
+  std::nth_element(prediction_errors_.begin(), mid, prediction_errors_.end());
+  return *mid > options_.lk_adapt_error_px * options_.lk_adapt_error_px;
 }
 
 HomographyEstimate TrackManager::FitHomography() {
@@ -215,8 +232,9 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     // is tracked again from the prediction with all lk_levels.
     int levels = options_.lk_levels;
     if (predict && options_.lk_levels_predicted >= 0) {
-      levels = std::min(levels, options_.lk_levels_predicted);
+      levels = std::min(levels, options_.lk_levels_predicted + extra_levels_);
     }
+    timings_.lk_levels = levels;
     const float max_x = static_cast<float>(size_.width - 1);
     const float max_y = static_cast<float>(size_.height - 1);
     HomographyEstimate est;
@@ -242,6 +260,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       }
       est = FitHomography();
       timings_.homography_ms += watch.ElapsedMs();
+      if (est.success) extra_levels_ = PredictionMissed(est) ? 1 : 0;
       if (est.success || levels >= options_.lk_levels) break;
       levels = options_.lk_levels;
       ++timings_.full_pyramid_retries;

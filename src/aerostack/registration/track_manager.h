@@ -50,6 +50,7 @@ struct RegistrationTimings {
   double total_ms = 0;
   int backward_checked = 0;  // tracks given the backward KLT check
   int full_pyramid_retries = 0;  // 1: tracked again with all lk_levels (lk_levels_predicted failed)
+  int lk_levels = 0;  // pyramid levels of the (first) forward KLT pass
 };
 
 struct RegistrationResult {
@@ -108,6 +109,9 @@ class TrackManager {
   // The homography from the good_* correspondences, without the dense-born
   // tracks if there are any; fills good_inlier_ for all of them.
   HomographyEstimate FitHomography();
+  // True if the previous homography predicted the good_* tracks' inliers
+  // worse than lk_adapt_error_px (median): the next frame gets a level more.
+  bool PredictionMissed(const HomographyEstimate& est);
   // Up to `budget` corners at DenseMinDistance() in the tiles around the
   // dense hints, appended to fresh_.
   void DetectDense(const cv::Mat& gray, const RegistrationResult& result, int budget);
@@ -122,6 +126,8 @@ class TrackManager {
   bool has_prev_ = false;
   bool last_registered_ = false;
   Homography last_H_ = Homography::eye();
+  int extra_levels_ = 0;  // added to lk_levels_predicted (PredictionMissed)
+  std::vector<double> prediction_errors_;
   int64_t next_id_ = 0;
   // Image pyramids of the previous and current frame (swapped each frame).
   std::vector<cv::Mat> pyr_prev_, pyr_curr_;

@@ -55,14 +55,14 @@ TEST(TrackManagerTest, BackwardCheckOnCandidatesAndASubsample) {
   }
 }
 
-// KLT starts from the previous homography's prediction with one pyramid
-// level; when the camera suddenly moves ~15 px more than predicted (frames
+// KLT starts from the previous homography's prediction at full resolution
+// only; when the camera suddenly moves ~15 px more than predicted (frames
 // 6..14 skipped), that fails and the frame is tracked again with all levels.
 TEST(TrackManagerTest, UnpredictedJumpIsTrackedAgainWithTheFullPyramid) {
   const SyntheticScene scene = StaticScene();
   RegistrationOptions options;
   options.max_features = 1500;
-  ASSERT_EQ(options.lk_levels_predicted, 1);
+  ASSERT_EQ(options.lk_levels_predicted, 0);
   TrackManager tracks(options);
   for (int t = 0; t <= 5; ++t) {
     const RegistrationResult r = tracks.Process(scene.Render(t).image);
@@ -78,6 +78,37 @@ TEST(TrackManagerTest, UnpredictedJumpIsTrackedAgainWithTheFullPyramid) {
   ASSERT_TRUE(r.registered) << r.failure;
   EXPECT_EQ(tracks.timings().full_pyramid_retries, 1);
   EXPECT_LT(CornerError(r.H_curr_from_prev, H_15_from_5, frame.image.size()), 0.1);
+}
+
+// The camera moves ~1.6 px/frame; skipping frame 6 makes frame 7's motion
+// twice the predicted one, a prediction error of ~1.6 px > lk_adapt_error_px
+// (1 px), so frame 8 tracks with one level more. Frame 8's motion is again one
+// step while its prediction (from frame 7) is two: frame 9 keeps the level.
+// Frame 9 is predicted right, so frame 10 is back to full resolution only.
+TEST(TrackManagerTest, PyramidDepthFollowsThePredictionError) {
+  const SyntheticScene scene = StaticScene();
+  RegistrationOptions options;
+  options.max_features = 1500;
+  ASSERT_EQ(options.lk_levels_predicted, 0);
+  ASSERT_EQ(options.lk_adapt_error_px, 1.0);
+  TrackManager tracks(options);
+  int last = -1;
+  for (int t : {0, 1, 2, 3, 4, 5, 7, 8, 9, 10}) {
+    const auto frame = scene.Render(t);
+    Homography H_expected = Homography::eye();
+    for (int u = last + 1; u <= t && last >= 0; ++u) {
+      H_expected = scene.Render(u).H_curr_from_prev * H_expected;
+    }
+    const RegistrationResult r = tracks.Process(frame.image);
+    last = t;
+    if (t == 0) continue;
+    ASSERT_TRUE(r.registered) << "frame " << t << ": " << r.failure;
+    EXPECT_LT(CornerError(r.H_curr_from_prev, H_expected, frame.image.size()), 0.1) << "frame " << t;
+    const int expected_levels = t == 1 ? options.lk_levels : (t == 8 || t == 9) ? 1 : 0;
+    if (tracks.timings().full_pyramid_retries == 0) {
+      EXPECT_EQ(tracks.timings().lk_levels, expected_levels) << "frame " << t;
+    }
+  }
 }
 
 TEST(TrackManagerTest, RegistersAKnownCameraMotion) {
