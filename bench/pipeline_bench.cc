@@ -9,7 +9,7 @@
 //
 //   build/bench/pipeline_bench [--frames 150] [--sizes 1280x720,1920x1080]
 //                              [--presets urban,dense] [--cache DIR]
-//                              [--set section.key=value ...]
+//                              [--set section.key=value ...] [--quick]
 //
 // Peer column: when the environment variable AEROSTACK_PEER_CMD holds a
 // shell command, it runs once per clip on the same MJPEG file, with {video},
@@ -19,6 +19,10 @@
 // way: pipeline set-up, model loading, decoding and processing, without the
 // scoring) and `x peer` (process fps / the peer's fps), and a row for the
 // peer. Without the variable these columns are absent.
+//
+// `CPU ms/frame` is the CPU time of all the child's threads (decoding
+// included) per frame: unlike fps it hardly changes with other load on the
+// machine.
 //
 // Clips are cached under --cache by preset, size and length, and rendered
 // again when their scene.toml differs from the simulator's current config.
@@ -59,6 +63,7 @@ struct Config {
 struct Row {
   double fps = 0, peak_rss_mb = 0, f_score = 0, precision = 0, recall = 0;
   double process_s = 0;  // from the child's start to the end of its run, before scoring
+  double cpu_ms = 0;     // CPU time of the child's threads per frame (user + system)
   double read_wait_ms = 0;
   double patches_per_frame = 0;  // search patches (motion ROIs and stacks) detection ran on
   std::vector<std::pair<std::string, double>> stage_ms;  // per frame
@@ -88,13 +93,18 @@ std::string RunOne(const Config& c, const std::string& video, const std::string&
   outputs.progress = false;
   const PipelineRunSummary run = RunPipeline(config, source.get(), outputs);
   const double process_s = process.ElapsedMs() / 1000.0;
+  rusage run_usage{};
+  getrusage(RUSAGE_SELF, &run_usage);
+  const auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec * 1e-6; };
+  const double cpu_ms =
+      1000.0 * (seconds(run_usage.ru_utime) + seconds(run_usage.ru_stime)) / run.frames;
   const GroundTruth gt = ReadGroundTruth(gt_path);
   const EvaluationResult r = EvaluateSequence(EvaluationOptions{}, gt, run.frames_out).result;
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::string text = fmt::format("{} {} {} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
+  std::string text = fmt::format("{} {} {} {} {} {} {} {} {}\n", run.fps, usage.ru_maxrss / 1024.0,
                                  r.f_score, r.precision, r.recall, run.read_ms / run.frames,
-                                 static_cast<double>(run.patches) / run.frames, process_s);
+                                 static_cast<double>(run.patches) / run.frames, process_s, cpu_ms);
   for (const auto& [stage, ms] : run.stage_ms.totals()) {
     std::string name = stage;
     for (char& ch : name)
@@ -130,7 +140,7 @@ Row RunInChild(const Config& c, const std::string& video, const std::string& gt)
   Row row;
   std::istringstream in(text);
   in >> row.fps >> row.peak_rss_mb >> row.f_score >> row.precision >> row.recall >> row.read_wait_ms >>
-      row.patches_per_frame >> row.process_s;
+      row.patches_per_frame >> row.process_s >> row.cpu_ms;
   for (std::string name; in >> name;) {
     double ms = 0;
     in >> ms;
@@ -183,13 +193,16 @@ int main(int argc, char** argv) {
   std::string sizes = "1280x720,1920x1080", presets = "urban,dense";
   std::string methods = "segmentation,detector";
   std::string cache = (fs::temp_directory_path() / "aerostack_bench_cache").string();
-  bool no_baseline = false;
+  bool no_baseline = false, quick = false;
   app.add_option("--frames", frames, "frames per clip")->capture_default_str();
   app.add_option("--sizes", sizes, "comma-separated WIDTHxHEIGHT")->capture_default_str();
   app.add_option("--presets", presets, "comma-separated simulator presets")->capture_default_str();
   app.add_option("--methods", methods, "segmentation,detector")->capture_default_str();
   app.add_option("--cache", cache, "folder for the simulated clips")->capture_default_str();
   app.add_flag("--no-baseline", no_baseline, "skip the baseline-diff rows");
+  app.add_flag("--quick", quick,
+               "only the median-stacking rows on all cores (no 1-thread, stacking-off or "
+               "baseline rows)");
   app.add_option("--set", g_assignments, "override a pipeline option: section.key=value");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -207,12 +220,13 @@ int main(int argc, char** argv) {
   std::printf("# aerostack pipeline benchmark: %d frames per clip, %d cores\n", frames, cores);
   std::string set_text;
   for (const auto& a : g_assignments) set_text += " --set " + a;
-  std::printf("# command: pipeline_bench --frames %d --sizes %s --presets %s --methods %s%s\n",
-              frames, sizes.c_str(), presets.c_str(), methods.c_str(), set_text.c_str());
+  std::printf("# command: pipeline_bench --frames %d --sizes %s --presets %s --methods %s%s%s\n",
+              frames, sizes.c_str(), presets.c_str(), methods.c_str(), quick ? " --quick" : "",
+              set_text.c_str());
   if (peer) std::printf("# peer (AEROSTACK_PEER_CMD): %s\n", peer_cmd.c_str());
-  std::printf("| size | preset | method | stacking | threads | fps |%s ms/frame by stage | patches/frame | detection ms/patch | read wait | peak RSS MB | P | R | f |\n",
+  std::printf("| size | preset | method | stacking | threads | fps |%s CPU ms/frame | ms/frame by stage | patches/frame | detection ms/patch | read wait | peak RSS MB | P | R | f |\n",
               peer ? " process fps | x peer |" : "");
-  std::printf("|---|---|---|---|---|---|%s---|---|---|---|---|---|---|---|\n", peer ? "---|---|" : "");
+  std::printf("|---|---|---|---|---|---|%s---|---|---|---|---|---|---|---|---|\n", peer ? "---|---|" : "");
   for (const auto& size : SplitFields(sizes)) {
     int w = 0, h = 0;
     if (!ParseFrameSize(size, &w, &h)) {
@@ -248,7 +262,7 @@ int main(int argc, char** argv) {
           return 2;
         }
         peer_fps = frames / seconds;
-        std::printf("| %dx%d | %s | peer | - | - | - | %.1f | 1.00 | - | - | - | - | - | - | - | - |\n", w,
+        std::printf("| %dx%d | %s | peer | - | - | - | %.1f | 1.00 | - | - | - | - | - | - | - | - | - |\n", w,
                     h, preset.c_str(), peer_fps);
         std::fflush(stdout);
       }
@@ -259,11 +273,11 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "bad method %s\n", m.c_str());
           return 2;
         }
-        configs.push_back({method, StackingMode::kMedian, 1});
+        if (!quick) configs.push_back({method, StackingMode::kMedian, 1});
         configs.push_back({method, StackingMode::kMedian, 0});
-        configs.push_back({method, StackingMode::kOff, 0});
+        if (!quick) configs.push_back({method, StackingMode::kOff, 0});
       }
-      if (!no_baseline) configs.push_back({DetectionMethod::kBaselineDiff, StackingMode::kOff, 0});
+      if (!no_baseline && !quick) configs.push_back({DetectionMethod::kBaselineDiff, StackingMode::kOff, 0});
       for (const auto& c : configs) {
         const Row row = RunInChild(c, video, gt);
         std::string stages, per_patch = "-";
@@ -279,11 +293,11 @@ int main(int argc, char** argv) {
           const double process_fps = row.process_s > 0 ? frames / row.process_s : 0;
           peer_columns = fmt::format(" {:.1f} | {:.2f} |", process_fps, process_fps / peer_fps);
         }
-        std::printf("| %dx%d | %s | %s | %s | %s | %.1f |%s %s | %.1f | %s | %.1f | %.0f | %.3f | %.3f | %.3f |\n",
+        std::printf("| %dx%d | %s | %s | %s | %s | %.1f |%s %.1f | %s | %.1f | %s | %.1f | %.0f | %.3f | %.3f | %.3f |\n",
                     w, h, preset.c_str(), std::string(ToString(c.method)).c_str(),
                     std::string(ToString(c.stacking)).c_str(),
                     c.threads == 0 ? fmt::format("all ({})", cores).c_str() : "1", row.fps,
-                    peer_columns.c_str(), stages.c_str(), row.patches_per_frame, per_patch.c_str(), row.read_wait_ms,
+                    peer_columns.c_str(), row.cpu_ms, stages.c_str(), row.patches_per_frame, per_patch.c_str(), row.read_wait_ms,
                     row.peak_rss_mb, row.precision, row.recall, row.f_score);
         std::fflush(stdout);
       }

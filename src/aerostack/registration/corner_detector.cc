@@ -1,7 +1,9 @@
 #include "aerostack/registration/corner_detector.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -48,18 +50,16 @@ void CornerDetector::Resize(cv::Size size) {
   // writes what it reads, and accepted_in_cell_ is all -1 between calls.
   const size_t cells = static_cast<size_t>(cells_x_) * cells_y_;
   cell_response_.resize(cells);
-  if (response_store_.rows < size.height || response_store_.cols < size.width) {
-    response_store_.create(std::max(response_store_.rows, size.height),
-                           std::max(response_store_.cols, size.width), CV_32F);
-  }
-  response_ = response_store_(cv::Rect(0, 0, size.width, size.height));
+  cell_argmax_.resize(cells);
   accepted_in_cell_.resize(cells, -1);
   track_cell_start_.resize(cells + 1);
   stripe_max_.resize(stripes_);
   const size_t n = static_cast<size_t>(std::max(0, size.width - 2 * options_.border_px));
   if (scratch_.size() < static_cast<size_t>(stripes_)) scratch_.resize(stripes_);
+  if (row_scratch_.size() < static_cast<size_t>(stripes_)) row_scratch_.resize(stripes_);
   for (int i = 0; i < stripes_; ++i) {
     if (scratch_[i].size() < 12 * n + 8) scratch_[i].resize(12 * n + 8);
+    if (row_scratch_[i].size() < n + 8) row_scratch_[i].resize(n + 8);
   }
 }
 
@@ -86,6 +86,7 @@ __attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessSt
   float* __restrict gx = s + 9 * n;
   float* __restrict gy = gx + n + 2;
   float* __restrict column_max = gy + n + 2;  // max over the rows of one cell row
+  int32_t* __restrict column_row = row_scratch_[stripe].data();  // first row of that max
   const float k = static_cast<float>(options_.harris_k);
   const float qmin = static_cast<float>(options_.min_roundness);
   float best = 0.f;
@@ -122,8 +123,10 @@ __attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessSt
     const float* __restrict yy0 = hyy[0];
     const float* __restrict yy1 = hyy[1];
     const float* __restrict yy2 = hyy[2];
-    float* __restrict out = response_.ptr<float>(y) + xb;
-    if (first_row_of_cell) std::fill(column_max, column_max + n, 0.f);
+    if (first_row_of_cell) {
+      std::fill(column_max, column_max + n, 0.f);
+      std::fill(column_row, column_row + n, y);
+    }
     int j = 0;
     {
       // Eight lanes in GCC's vector extension: AVX registers in the AVX2
@@ -132,6 +135,7 @@ __attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessSt
       // scalar tail below.
       const v8f kv = Broadcast8(k), qv = Broadcast8(qmin), four = Broadcast8(4.f),
                 zero = Broadcast8(0.f);
+      const v8i row = v8i{y, y, y, y, y, y, y, y};
       for (; j + 8 <= n; j += 8) {
         const v8f sxx = Load8(xx0 + j) + Load8(xx1 + j) + Load8(xx2 + j);
         const v8f sxy = Load8(xy0 + j) + Load8(xy1 + j) + Load8(xy2 + j);
@@ -142,9 +146,15 @@ __attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessSt
         const v8f r = det - kv * tr2;
         const v8i keep = (four * det >= qv * tr2) & (r > zero);
         const v8f v = keep ? r : zero;
-        Store8(out + j, v);
+        // A strictly larger value moves a column's maximum: the first row
+        // of equal ones stays.
         const v8f m = Load8(column_max + j);
-        Store8(column_max + j, m > v ? m : v);
+        const v8i up = v > m;
+        Store8(column_max + j, up ? v : m);
+        v8i r0;
+        std::memcpy(&r0, column_row + j, sizeof r0);
+        const v8i r1 = up ? row : r0;
+        std::memcpy(column_row + j, &r1, sizeof r1);
       }
     }
     for (; j < n; ++j) {
@@ -155,38 +165,38 @@ __attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessSt
       const float tr2 = (sxx + syy) * (sxx + syy);
       const float r = det - k * tr2;
       const float v = r > 0.f && 4.f * det >= qmin * tr2 ? r : 0.f;
-      out[j] = v;
-      column_max[j] = std::max(column_max[j], v);
+      if (v > column_max[j]) {
+        column_max[j] = v;
+        column_row[j] = y;
+      }
     }
     const bool last_row_of_cell = y == y1 - 1 || (y + 1) % cell_ == 0;
     if (!last_row_of_cell) continue;
-    float* row_response = cell_response_.data() + static_cast<size_t>(y / cell_) * cells_x_;
+    // Per cell its maximum and the first pixel in raster order holding it:
+    // the smallest row, then the smallest column.
+    const size_t cell_row = static_cast<size_t>(y / cell_) * cells_x_;
+    float* row_response = cell_response_.data() + cell_row;
+    int32_t* row_argmax = cell_argmax_.data() + cell_row;
     for (int x = xb; x < xe;) {
       const int cx = x / cell_;
       const int x_end = std::min(xe, (cx + 1) * cell_);
       float m = 0.f;
-      for (; x < x_end; ++x) m = std::max(m, column_max[x - xb]);
+      int my = INT32_MAX, mx = x;
+      for (; x < x_end; ++x) {
+        const float v = column_max[x - xb];
+        const int r = column_row[x - xb];
+        if (v > m || (v == m && r < my)) {
+          m = v;
+          my = r;
+          mx = x;
+        }
+      }
       row_response[cx] = m;
+      row_argmax[cx] = (my == INT32_MAX ? y : my) * size_.width + mx;
       best = std::max(best, m);
     }
   }
   stripe_max_[stripe] = best;
-}
-
-cv::Point CornerDetector::CellArgMax(int cell) const {
-  const int cx = cell % cells_x_, cy = cell / cells_x_;
-  const int border = options_.border_px;
-  const int x0 = std::max(border, cx * cell_),
-            x1 = std::min(size_.width - border, (cx + 1) * cell_);
-  const int y0 = std::max(border, cy * cell_),
-            y1 = std::min(size_.height - border, (cy + 1) * cell_);
-  const float target = cell_response_[cell];
-  for (int y = y0; y < y1; ++y) {
-    const float* row = response_.ptr<float>(y);
-    for (int x = x0; x < x1; ++x)
-      if (row[x] == target) return {x, y};
-  }
-  return {x0, y0};
 }
 
 void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
@@ -289,9 +299,9 @@ void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_respo
   candidates_.clear();
   for (int c = 0; c < cells; ++c) {
     if (!(cell_response_[c] > threshold)) continue;
-    const cv::Point pixel = CellArgMax(c);
-    const float px = static_cast<float>(pixel.x);
-    const float py = static_cast<float>(pixel.y);
+    const int pixel = cell_argmax_[c];
+    const float px = static_cast<float>(pixel % size_.width);
+    const float py = static_cast<float>(pixel / size_.width);
     const int cx = c % cells_x_;
     const int cy = c / cells_x_;
     bool free = true;
@@ -310,7 +320,7 @@ void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_respo
     if (!free) continue;
     uint32_t bits;
     std::memcpy(&bits, &cell_response_[c], sizeof bits);
-    candidates_.push_back({~bits, c, pixel.y * size_.width + pixel.x});
+    candidates_.push_back({~bits, c, pixel});
   }
   SortCandidates();
   fresh_.clear();

@@ -11,9 +11,10 @@
 // accepted corner and to every live track, and the survivors are refined with
 // cv::cornerSubPix (Förstner's point closest to all edge lines).
 //
-// Speed: response, roundness and cell maxima are computed in one fused,
-// vectorised pass over horizontal stripes (cv::parallel_for_) whose scratch
-// rows stay in cache. Whether a live track blocks a cell's strongest pixel
+// Speed: response, roundness, cell maxima and their positions are computed
+// in one fused, vectorised pass over horizontal stripes (cv::parallel_for_)
+// whose scratch rows stay in cache; the response image itself is never
+// stored. Whether a live track blocks a cell's strongest pixel
 // does not depend on the greedy order, so blocked cells are dropped first
 // (on a tracked frame most strong corners are tracked already) and only the
 // rest are sorted, by a stable radix sort of the responses. All buffers live
@@ -73,8 +74,6 @@ class CornerDetector {
   void Resize(cv::Size size);
   void ComputeCellMaxima(const cv::Mat& gray);
   void ProcessStripe(const cv::Mat& gray, int stripe);
-  // Strongest pixel of a cell (first in raster order among equals).
-  cv::Point CellArgMax(int cell) const;
 
   RegistrationOptions options_;
   cv::Size size_;
@@ -82,14 +81,16 @@ class CornerDetector {
   int cells_x_ = 0, cells_y_ = 0;
   int cell_rows_per_stripe_ = 8;
   int stripes_ = 0;
-  // Response (0 = no corner; a view of response_store_) and per cell its
-  // maximum.
-  cv::Mat response_store_, response_;
+  // Per cell its maximum response (0 = no corner) and the pixel holding it
+  // (first in raster order among equals), y * width + x.
   std::vector<float> cell_response_;
+  std::vector<int32_t> cell_argmax_;
   std::vector<float> stripe_max_;
   // Per stripe scratch: 3 ring rows of horizontally summed tensor entries,
-  // one gradient row pair and one response row.
+  // one gradient row pair and the per-column maximum over a cell row; and
+  // per column the first row of that maximum.
   std::vector<std::vector<float>> scratch_;
+  std::vector<std::vector<int32_t>> row_scratch_;
   // Live tracks bucketed by cell (CSR), accepted corner per cell (-1 none).
   std::vector<int32_t> track_cell_start_, track_order_;
   std::vector<int32_t> accepted_in_cell_;
