@@ -15,9 +15,8 @@
 #include <exception>
 #include <functional>
 #include <mutex>
-#include <thread>
-
 #include <opencv2/core/mat.hpp>
+#include <thread>
 
 #include "aerostack/pipeline/pipeline.h"
 

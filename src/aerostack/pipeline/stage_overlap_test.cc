@@ -37,7 +37,8 @@ void ExpectSame(const FrameResult& a, const FrameResult& b) {
   const MotionFrame& ma = a.motion;
   const MotionFrame& mb = b.motion;
   ASSERT_EQ(ma.registered, mb.registered);
-  for (int i = 0; i < 9; ++i) EXPECT_TRUE(SameBits(ma.H_curr_from_prev.val[i], mb.H_curr_from_prev.val[i]));
+  for (int i = 0; i < 9; ++i)
+    EXPECT_TRUE(SameBits(ma.H_curr_from_prev.val[i], mb.H_curr_from_prev.val[i]));
   EXPECT_EQ(ma.tracked_features, mb.tracked_features);
   EXPECT_EQ(ma.homography_inliers, mb.homography_inliers);
   EXPECT_EQ(ma.stationary, mb.stationary);

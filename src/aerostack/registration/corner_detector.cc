@@ -273,7 +273,8 @@ void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_respo
   auto track_cell_of = [&](cv::Point2f p) -> int {
     p -= origin;
     if (!(p.x > -md && p.y > -md && p.x < size_.width + md && p.y < size_.height + md)) return -1;
-    return cell_of(std::clamp(p.x, 0.f, size_.width - 1.f), std::clamp(p.y, 0.f, size_.height - 1.f));
+    return cell_of(std::clamp(p.x, 0.f, size_.width - 1.f),
+                   std::clamp(p.y, 0.f, size_.height - 1.f));
   };
   for (const auto& p : existing) {
     const int c = track_cell_of(p);

@@ -93,11 +93,12 @@ std::vector<cv::Point2f> OracleSelection(const RegistrationOptions& o, const cv:
   for (int y = 1; y < h - 1; ++y)
     for (int x = 1; x < w - 1; ++x) {
       auto p = [&](int yy, int xx) { return static_cast<int>(gray.at<uint8_t>(yy, xx)); };
-      gx.at<float>(y, x) = static_cast<float>((p(y - 1, x + 1) - p(y - 1, x - 1)) +
-                                              2 * (p(y, x + 1) - p(y, x - 1)) +
-                                              (p(y + 1, x + 1) - p(y + 1, x - 1)));
-      gy.at<float>(y, x) = static_cast<float>((p(y + 1, x - 1) + 2 * p(y + 1, x) + p(y + 1, x + 1)) -
-                                              (p(y - 1, x - 1) + 2 * p(y - 1, x) + p(y - 1, x + 1)));
+      gx.at<float>(y, x) =
+          static_cast<float>((p(y - 1, x + 1) - p(y - 1, x - 1)) + 2 * (p(y, x + 1) - p(y, x - 1)) +
+                             (p(y + 1, x + 1) - p(y + 1, x - 1)));
+      gy.at<float>(y, x) =
+          static_cast<float>((p(y + 1, x - 1) + 2 * p(y + 1, x) + p(y + 1, x + 1)) -
+                             (p(y - 1, x - 1) + 2 * p(y - 1, x) + p(y - 1, x + 1)));
     }
   auto hsum = [&](int y, int x, int which) {
     float s = 0.f;
@@ -116,7 +117,8 @@ std::vector<cv::Point2f> OracleSelection(const RegistrationOptions& o, const cv:
       const float det = t[0] * t[2] - t[1] * t[1];
       const float tr2 = (t[0] + t[2]) * (t[0] + t[2]);
       const float v = det - static_cast<float>(o.harris_k) * tr2;
-      r.at<float>(y, x) = v > 0.f && 4.f * det >= static_cast<float>(o.min_roundness) * tr2 ? v : 0.f;
+      r.at<float>(y, x) =
+          v > 0.f && 4.f * det >= static_cast<float>(o.min_roundness) * tr2 ? v : 0.f;
     }
   const int cell = o.min_distance_px, cw = (w + cell - 1) / cell, ch = (h + cell - 1) / cell;
   struct Cand {
@@ -137,7 +139,8 @@ std::vector<cv::Point2f> OracleSelection(const RegistrationOptions& o, const cv:
     }
   const float threshold = static_cast<float>(o.quality_level) * best;
   std::erase_if(cands, [&](const Cand& c) { return !(c.r > threshold); });
-  std::stable_sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& c) { return a.r > c.r; });
+  std::stable_sort(cands.begin(), cands.end(),
+                   [](const Cand& a, const Cand& c) { return a.r > c.r; });
   const float md2 = static_cast<float>(o.min_distance_px * o.min_distance_px);
   auto near = [&](cv::Point2f a, cv::Point2f c) {
     return (a.x - c.x) * (a.x - c.x) + (a.y - c.y) * (a.y - c.y) < md2;

@@ -103,7 +103,8 @@ TEST(TrackManagerTest, PyramidDepthFollowsThePredictionError) {
     last = t;
     if (t == 0) continue;
     ASSERT_TRUE(r.registered) << "frame " << t << ": " << r.failure;
-    EXPECT_LT(CornerError(r.H_curr_from_prev, H_expected, frame.image.size()), 0.1) << "frame " << t;
+    EXPECT_LT(CornerError(r.H_curr_from_prev, H_expected, frame.image.size()), 0.1)
+        << "frame " << t;
     const int expected_levels = t == 1 ? options.lk_levels : (t == 8 || t == 9) ? 1 : 0;
     if (tracks.timings().full_pyramid_retries == 0) {
       EXPECT_EQ(tracks.timings().lk_levels, expected_levels) << "frame " << t;
