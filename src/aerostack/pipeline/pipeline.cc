@@ -82,6 +82,9 @@ void PipelineOptions::DescribeFields(OptionSet* set) {
            "mapped back, m/px (0 = never)",
            Range{0.0, 10.0});
   set->Add("threads", &threads, "worker threads; 0 = all cores", Range{0, 256});
+  set->Add("overlap_stages", &overlap_stages,
+           "compute the next frame's registration and motion while the current frame is "
+           "stacked and detected (same results; off when threads = 1)");
 }
 
 void PipelineOptions::Check() const { CheckFields(*this); }
@@ -284,36 +287,52 @@ void Pipeline::SearchUncoveredMotion(const cv::Mat& gray, FrameResult* result) {
   patches_.insert(patches_.end(), uncovered_patches_.begin(), uncovered_patches_.end());
 }
 
+StageTimes Pipeline::stage_times() const {
+  StageTimes all = motion_times_;
+  all.Merge(times_);
+  return all;
+}
+
 void Pipeline::Process(const cv::Mat& gray, FrameResult* result, double time_s) {
+  ProcessMotion(gray, result, time_s);
+  ProcessDetection(gray, result);
+}
+
+void Pipeline::ProcessMotion(const cv::Mat& gray, FrameResult* result, double time_s) {
   AEROSTACK_CHECK(gray.type() == CV_8UC1);
   result->frame = frame_index_++;
   result->time_s = time_s >= 0 ? time_s : result->frame / config_.pipeline.fps;
   const double scale = WorkingScale(config_.pipeline);
-  if (scale >= 1) {
-    working_view_ = gray;
-    ProcessAtWorkingScale(gray, result);
-    return;
-  }
   Stopwatch watch;
-  const cv::Size size(std::max(1, static_cast<int>(std::lround(gray.cols * scale))),
-                      std::max(1, static_cast<int>(std::lround(gray.rows * scale))));
-  cv::resize(gray, working_frame_, size, 0, 0, cv::INTER_AREA);
-  times_.Add("resample", watch.ElapsedMs());
-  working_view_ = working_frame_;
-  ProcessAtWorkingScale(working_frame_, result);
-  working_motion_ = result->motion;
-  MapToInput(double(gray.cols) / size.width, double(gray.rows) / size.height, result);
+  if (scale >= 1) {
+    result->working_frame = gray;
+  } else {
+    const cv::Size size(std::max(1, static_cast<int>(std::lround(gray.cols * scale))),
+                        std::max(1, static_cast<int>(std::lround(gray.rows * scale))));
+    cv::resize(gray, result->working_frame, size, 0, 0, cv::INTER_AREA);
+    motion_times_.Add("resample", watch.ElapsedMs());
+    watch.Restart();
+  }
+  motion_->Process(result->working_frame, &result->motion);
+  motion_times_.Add("motion", watch.ElapsedMs());
+}
+
+void Pipeline::ProcessDetection(const cv::Mat& input, FrameResult* result) {
+  AEROSTACK_CHECK(input.type() == CV_8UC1);
+  const cv::Mat& gray = result->working_frame;
+  ProcessAtWorkingScale(gray, result);
+  if (gray.size() != input.size()) {
+    result->working_motion = result->motion;
+    MapToInput(double(input.cols) / gray.cols, double(input.rows) / gray.rows, result);
+  }
 }
 
 void Pipeline::ProcessAtWorkingScale(const cv::Mat& gray, FrameResult* result) {
   result->detections.clear();
   result->patches.clear();
   result->stacked_patches = 0;
-
-  Stopwatch watch;
-  motion_->Process(gray, &result->motion);
   const MotionFrame& motion = result->motion;
-  times_.Add("motion", watch.ElapsedMs());
+  Stopwatch watch;
 
   if (baseline_) {
     watch.Restart();

@@ -94,6 +94,12 @@ struct PipelineOptions {
   double working_gsd_m_per_px = 0.25;
   // Worker threads for per-patch detection and OpenCV; 0 = all cores.
   int threads = 0;
+  // The runner computes frame t+1's registration and motion vectors while
+  // frame t is stacked and detected (pipeline/stage_overlap.h); the results
+  // are those of frame-by-frame Process(). Off when threads = 1, which then
+  // means one thread. On by default: the motion stage is the longest, and
+  // its serial parts (homography fit, corner selection) leave a core idle.
+  bool overlap_stages = true;
   void DescribeFields(OptionSet* set);
   void Check() const;
 };
@@ -137,6 +143,11 @@ struct FrameResult {
   std::vector<Detection> detections;   // final, image coordinates
   std::vector<PatchInfo> patches;      // what detection ran on
   int stacked_patches = 0;             // patches that came from stacks
+  // The frame the stages saw (the input, or its copy resampled to the
+  // working scale, working_scale.h) and, when resampled, the motion in its
+  // coordinates: what the stacks' coordinates refer to.
+  cv::Mat working_frame;
+  MotionFrame working_motion;
 };
 
 class Pipeline {
@@ -147,21 +158,25 @@ class Pipeline {
   // Processes the next frame (CV_8UC1, constant size). `time_s` is its
   // timestamp in seconds since the first frame; < 0 = frame / pipeline.fps.
   void Process(const cv::Mat& gray, FrameResult* result, double time_s = -1);
+  // Process() in its two halves, called in this order for each frame with
+  // the same *result: ProcessMotion (registration, motion vectors, clusters;
+  // fills frame, time_s and motion) and ProcessDetection (stacking,
+  // detection, postprocessing). They share no state, so ProcessMotion of
+  // frame t+1 may run on another thread while ProcessDetection of frame t
+  // runs (stage_overlap.h); each half on its own stays in frame order.
+  void ProcessMotion(const cv::Mat& gray, FrameResult* result, double time_s = -1);
+  void ProcessDetection(const cv::Mat& gray, FrameResult* result);
   void Reset();
 
-  // The frame the stages saw last (the input, or its resampled copy at the
-  // working scale) and its motion in those coordinates: what the stacks'
-  // coordinates refer to.
-  const cv::Mat& working_frame() const { return working_view_; }
-  const MotionFrame& working_motion() const { return working_motion_; }
-
-  const StageTimes& stage_times() const { return times_; }
+  // Accumulated ms per stage (both halves).
+  StageTimes stage_times() const;
   const StackManager* stacks() const { return stacks_.get(); }
   StackManager* mutable_stacks() { return stacks_.get(); }  // nullptr when stacking is off
   const PipelineConfig& config() const { return config_; }
 
  private:
-  // Process() at the working scale: every coordinate in *result is of `gray`.
+  // ProcessDetection() at the working scale: every coordinate in *result is
+  // of `gray` (result->working_frame).
   void ProcessAtWorkingScale(const cv::Mat& gray, FrameResult* result);
   // Appends the detections of `patches` to *out; detection_begin_[i] is
   // where patch i's start (one entry more than patches: the end).
@@ -179,11 +194,9 @@ class Pipeline {
   std::unique_ptr<StackManager> stacks_;
   std::unique_ptr<ObjectDetector> detector_;
   std::unique_ptr<BaselineDiffDetector> baseline_;
-  StageTimes times_;
+  StageTimes times_;         // ProcessDetection's stages
+  StageTimes motion_times_;  // ProcessMotion's (kept apart: the halves may run concurrently)
   int frame_index_ = 0;
-  cv::Mat working_frame_;       // the resampled input (working scale < 1)
-  cv::Mat working_view_;        // see working_frame()
-  MotionFrame working_motion_;  // see working_motion(); filled when resampling
   // Per-frame buffers, kept alive across frames.
   std::vector<SearchPatch> roi_patches_;      // one per motion cluster, reused
   std::vector<SearchPatch> stack_patches_;    // suitable stacks of this frame

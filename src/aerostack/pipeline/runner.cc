@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include <fmt/core.h>
 #include <opencv2/imgcodecs.hpp>
@@ -15,6 +16,7 @@
 
 #include "aerostack/io/homography_io.h"
 #include "aerostack/motion/motion_output.h"
+#include "aerostack/pipeline/stage_overlap.h"
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/logging.h"
@@ -218,12 +220,28 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   int frame_index = 0;
   double frame_time_s = 0;
   try {
-    for (;;) {
+    StageOverlap stages(&pipeline);
+    // Index and timestamp of every frame read, in order; results come out in
+    // the same order (one frame later when the stages overlap).
+    std::deque<std::pair<int, double>> read_order;
+    const StageOverlap::ReadFn read = [&](cv::Mat* next, double* next_time_s) {
       Stopwatch wait;
-      if (!reader->Next(&frame, &frame_index, &frame_time_s)) break;
+      int index = 0;
+      double time_s = 0;
+      const bool more = reader->Next(next, &index, &time_s);
       summary.read_ms += wait.ElapsedMs();
-      pipeline.Process(frame, &result, frame_time_s);
-      result.frame = frame_index;  // the input's index: frames that did not decode leave gaps
+      if (more) {
+        *next_time_s = time_s;
+        read_order.emplace_back(index, time_s);
+      }
+      return more;
+    };
+    for (;;) {
+      if (!stages.Next(read, &frame, &result)) break;
+      // The input's index: frames that did not decode leave gaps.
+      std::tie(frame_index, frame_time_s) = read_order.front();
+      read_order.pop_front();
+      result.frame = frame_index;
       timing.Add(frame_index, frame_time_s);
       summary.last_frame = frame_index;
       Stopwatch out;
@@ -244,9 +262,9 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
         cv::imwrite(fmt::format("{}/motion_{:06d}.png", outputs.dump_motion_dir, result.frame), canvas);
       }
       if (!outputs.dump_stacks_dir.empty() && ShouldDump(outputs, result.frame)) {
-        const bool resampled = pipeline.working_frame().data != frame.data;
-        DumpStacks(pipeline.working_frame(), resampled ? pipeline.working_motion() : result.motion,
-                   result, outputs.dump_stacks_dir, pipeline.mutable_stacks());
+        const bool resampled = result.working_frame.data != frame.data;
+        DumpStacks(result.working_frame, resampled ? result.working_motion : result.motion, result,
+                   outputs.dump_stacks_dir, pipeline.mutable_stacks());
       }
       summary.output_ms += out.ElapsedMs();
       ++summary.frames;

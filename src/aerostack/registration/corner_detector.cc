@@ -1,17 +1,36 @@
 #include "aerostack/registration/corner_detector.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
-#if defined(__SSE2__)
-#include <immintrin.h>
-#endif
+#include <cstdint>
+#include <cstring>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/timer.h"
 
+// The 8-lane vectors below only live in always-inlined helpers, so no call
+// passes them; -Wpsabi would warn about the ABI of such calls without AVX.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace aerostack {
+
+namespace {
+
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
+
+[[gnu::always_inline]] inline v8f Load8(const float* p) {
+  v8f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+[[gnu::always_inline]] inline void Store8(float* p, v8f v) { std::memcpy(p, &v, sizeof v); }
+[[gnu::always_inline]] inline v8f Broadcast8(float x) { return v8f{x, x, x, x, x, x, x, x}; }
+
+}  // namespace
 
 CornerDetector::CornerDetector(const RegistrationOptions& options) : options_(options) {
   options_.Check();
@@ -31,22 +50,23 @@ void CornerDetector::Resize(cv::Size size) {
   // writes what it reads, and accepted_in_cell_ is all -1 between calls.
   const size_t cells = static_cast<size_t>(cells_x_) * cells_y_;
   cell_response_.resize(cells);
-  if (response_store_.rows < size.height || response_store_.cols < size.width) {
-    response_store_.create(std::max(response_store_.rows, size.height),
-                           std::max(response_store_.cols, size.width), CV_32F);
-  }
-  response_ = response_store_(cv::Rect(0, 0, size.width, size.height));
+  cell_argmax_.resize(cells);
   accepted_in_cell_.resize(cells, -1);
   track_cell_start_.resize(cells + 1);
   stripe_max_.resize(stripes_);
   const size_t n = static_cast<size_t>(std::max(0, size.width - 2 * options_.border_px));
   if (scratch_.size() < static_cast<size_t>(stripes_)) scratch_.resize(stripes_);
+  if (row_scratch_.size() < static_cast<size_t>(stripes_)) row_scratch_.resize(stripes_);
   for (int i = 0; i < stripes_; ++i) {
     if (scratch_[i].size() < 12 * n + 8) scratch_[i].resize(12 * n + 8);
+    if (row_scratch_[i].size() < n + 8) row_scratch_[i].resize(n + 8);
   }
 }
 
-void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
+// Compiled for AVX2 and for the build's baseline; the loader picks the one
+// the CPU runs (the results are the same: no FMA, same operation order).
+__attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessStripe(
+    const cv::Mat& gray, int stripe) {
   const int cr0 = stripe * cell_rows_per_stripe_;
   const int cr1 = std::min(cells_y_, cr0 + cell_rows_per_stripe_);
   std::fill(cell_response_.begin() + static_cast<size_t>(cr0) * cells_x_,
@@ -66,6 +86,7 @@ void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
   float* __restrict gx = s + 9 * n;
   float* __restrict gy = gx + n + 2;
   float* __restrict column_max = gy + n + 2;  // max over the rows of one cell row
+  int32_t* __restrict column_row = row_scratch_[stripe].data();  // first row of that max
   const float k = static_cast<float>(options_.harris_k);
   const float qmin = static_cast<float>(options_.min_roundness);
   float best = 0.f;
@@ -102,29 +123,40 @@ void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
     const float* __restrict yy0 = hyy[0];
     const float* __restrict yy1 = hyy[1];
     const float* __restrict yy2 = hyy[2];
-    float* __restrict out = response_.ptr<float>(y) + xb;
-    if (first_row_of_cell) std::fill(column_max, column_max + n, 0.f);
-    int j = 0;
-#if defined(__SSE2__)
-    // Explicit SSE: GCC does not if-convert the selects of this loop.
-    const __m128 kv = _mm_set1_ps(k), qv = _mm_set1_ps(qmin), four = _mm_set1_ps(4.f);
-    for (; j + 4 <= n; j += 4) {
-      const __m128 sxx = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(xx0 + j), _mm_loadu_ps(xx1 + j)),
-                                    _mm_loadu_ps(xx2 + j));
-      const __m128 sxy = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(xy0 + j), _mm_loadu_ps(xy1 + j)),
-                                    _mm_loadu_ps(xy2 + j));
-      const __m128 syy = _mm_add_ps(_mm_add_ps(_mm_loadu_ps(yy0 + j), _mm_loadu_ps(yy1 + j)),
-                                    _mm_loadu_ps(yy2 + j));
-      const __m128 det = _mm_sub_ps(_mm_mul_ps(sxx, syy), _mm_mul_ps(sxy, sxy));
-      const __m128 tr = _mm_add_ps(sxx, syy);
-      const __m128 tr2 = _mm_mul_ps(tr, tr);
-      const __m128 r = _mm_sub_ps(det, _mm_mul_ps(kv, tr2));
-      const __m128 round = _mm_cmpge_ps(_mm_mul_ps(four, det), _mm_mul_ps(qv, tr2));
-      const __m128 v = _mm_max_ps(_mm_and_ps(round, r), _mm_setzero_ps());
-      _mm_storeu_ps(out + j, v);
-      _mm_storeu_ps(column_max + j, _mm_max_ps(_mm_loadu_ps(column_max + j), v));
+    if (first_row_of_cell) {
+      std::fill(column_max, column_max + n, 0.f);
+      std::fill(column_row, column_row + n, y);
     }
-#endif
+    int j = 0;
+    {
+      // Eight lanes in GCC's vector extension: AVX registers in the AVX2
+      // clone, two SSE registers in the default one (GCC does not if-convert
+      // the selects of the scalar loop). Same operations, same order, as the
+      // scalar tail below.
+      const v8f kv = Broadcast8(k), qv = Broadcast8(qmin), four = Broadcast8(4.f),
+                zero = Broadcast8(0.f);
+      const v8i row = v8i{y, y, y, y, y, y, y, y};
+      for (; j + 8 <= n; j += 8) {
+        const v8f sxx = Load8(xx0 + j) + Load8(xx1 + j) + Load8(xx2 + j);
+        const v8f sxy = Load8(xy0 + j) + Load8(xy1 + j) + Load8(xy2 + j);
+        const v8f syy = Load8(yy0 + j) + Load8(yy1 + j) + Load8(yy2 + j);
+        const v8f det = sxx * syy - sxy * sxy;
+        const v8f tr = sxx + syy;
+        const v8f tr2 = tr * tr;
+        const v8f r = det - kv * tr2;
+        const v8i keep = (four * det >= qv * tr2) & (r > zero);
+        const v8f v = keep ? r : zero;
+        // A strictly larger value moves a column's maximum: the first row
+        // of equal ones stays.
+        const v8f m = Load8(column_max + j);
+        const v8i up = v > m;
+        Store8(column_max + j, up ? v : m);
+        v8i r0;
+        std::memcpy(&r0, column_row + j, sizeof r0);
+        const v8i r1 = up ? row : r0;
+        std::memcpy(column_row + j, &r1, sizeof r1);
+      }
+    }
     for (; j < n; ++j) {
       const float sxx = xx0[j] + xx1[j] + xx2[j];
       const float sxy = xy0[j] + xy1[j] + xy2[j];
@@ -133,38 +165,38 @@ void CornerDetector::ProcessStripe(const cv::Mat& gray, int stripe) {
       const float tr2 = (sxx + syy) * (sxx + syy);
       const float r = det - k * tr2;
       const float v = r > 0.f && 4.f * det >= qmin * tr2 ? r : 0.f;
-      out[j] = v;
-      column_max[j] = std::max(column_max[j], v);
+      if (v > column_max[j]) {
+        column_max[j] = v;
+        column_row[j] = y;
+      }
     }
     const bool last_row_of_cell = y == y1 - 1 || (y + 1) % cell_ == 0;
     if (!last_row_of_cell) continue;
-    float* row_response = cell_response_.data() + static_cast<size_t>(y / cell_) * cells_x_;
+    // Per cell its maximum and the first pixel in raster order holding it:
+    // the smallest row, then the smallest column.
+    const size_t cell_row = static_cast<size_t>(y / cell_) * cells_x_;
+    float* row_response = cell_response_.data() + cell_row;
+    int32_t* row_argmax = cell_argmax_.data() + cell_row;
     for (int x = xb; x < xe;) {
       const int cx = x / cell_;
       const int x_end = std::min(xe, (cx + 1) * cell_);
       float m = 0.f;
-      for (; x < x_end; ++x) m = std::max(m, column_max[x - xb]);
+      int my = INT32_MAX, mx = x;
+      for (; x < x_end; ++x) {
+        const float v = column_max[x - xb];
+        const int r = column_row[x - xb];
+        if (v > m || (v == m && r < my)) {
+          m = v;
+          my = r;
+          mx = x;
+        }
+      }
       row_response[cx] = m;
+      row_argmax[cx] = (my == INT32_MAX ? y : my) * size_.width + mx;
       best = std::max(best, m);
     }
   }
   stripe_max_[stripe] = best;
-}
-
-cv::Point CornerDetector::CellArgMax(int cell) const {
-  const int cx = cell % cells_x_, cy = cell / cells_x_;
-  const int border = options_.border_px;
-  const int x0 = std::max(border, cx * cell_),
-            x1 = std::min(size_.width - border, (cx + 1) * cell_);
-  const int y0 = std::max(border, cy * cell_),
-            y1 = std::min(size_.height - border, (cy + 1) * cell_);
-  const float target = cell_response_[cell];
-  for (int y = y0; y < y1; ++y) {
-    const float* row = response_.ptr<float>(y);
-    for (int x = x0; x < x1; ++x)
-      if (row[x] == target) return {x, y};
-  }
-  return {x0, y0};
 }
 
 void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
@@ -178,6 +210,25 @@ void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
         for (int s = r.start; s < r.end; ++s) ProcessStripe(gray, s);
       },
       stripes_);
+}
+
+void CornerDetector::SortCandidates() {
+  // Stable LSD radix sort on the 32-bit key in three 11-bit digits; the
+  // input is in cell order, so equal keys stay in cell order.
+  const size_t n = candidates_.size();
+  if (n < 2) return;
+  sort_buffer_.resize(n);
+  Candidate* from = candidates_.data();
+  Candidate* to = sort_buffer_.data();
+  for (int shift = 0; shift < 32; shift += 11) {
+    uint32_t count[2049] = {};
+    for (size_t i = 0; i < n; ++i) ++count[((from[i].key >> shift) & 2047u) + 1];
+    if (count[((from[0].key >> shift) & 2047u) + 1] == n) continue;  // one digit value
+    for (int d = 0; d < 2048; ++d) count[d + 1] += count[d];
+    for (size_t i = 0; i < n; ++i) to[count[(from[i].key >> shift) & 2047u]++] = from[i];
+    std::swap(from, to);
+  }
+  if (from != candidates_.data()) std::copy_n(from, n, candidates_.data());
 }
 
 void CornerDetector::Detect(const cv::Mat& gray, const std::vector<cv::Point2f>& existing,
@@ -222,7 +273,8 @@ void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_respo
   auto track_cell_of = [&](cv::Point2f p) -> int {
     p -= origin;
     if (!(p.x > -md && p.y > -md && p.x < size_.width + md && p.y < size_.height + md)) return -1;
-    return cell_of(std::clamp(p.x, 0.f, size_.width - 1.f), std::clamp(p.y, 0.f, size_.height - 1.f));
+    return cell_of(std::clamp(p.x, 0.f, size_.width - 1.f),
+                   std::clamp(p.y, 0.f, size_.height - 1.f));
   };
   for (const auto& p : existing) {
     const int c = track_cell_of(p);
@@ -240,55 +292,59 @@ void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_respo
     std::fill(fill.begin(), fill.end(), -1);
   }
 
+  // Whether a live track blocks a corner is independent of the order in
+  // which corners are taken, so the blocked cells are dropped before the
+  // sort (most strong corners are tracked already); the rest are sorted by
+  // decreasing response, ties by cell, and taken greedily.
+  const float md2 = md * md;
   candidates_.clear();
   for (int c = 0; c < cells; ++c) {
-    if (cell_response_[c] > threshold) candidates_.push_back({cell_response_[c], c});
-  }
-  auto stronger = [](const Candidate& a, const Candidate& b) {
-    return a.response > b.response || (a.response == b.response && a.cell < b.cell);
-  };
-  const float md2 = md * md;
-  fresh_.clear();
-  size_t begin = 0;
-  while (static_cast<int>(fresh_.size()) < max_new && begin < candidates_.size()) {
-    // Sort only the part that the greedy pass is likely to need.
-    const size_t want = std::max<size_t>(64, 2 * static_cast<size_t>(max_new - fresh_.size()));
-    const size_t end = std::min(candidates_.size(), begin + want);
-    if (end < candidates_.size()) {
-      std::nth_element(candidates_.begin() + begin, candidates_.begin() + end, candidates_.end(),
-                       stronger);
-    }
-    std::sort(candidates_.begin() + begin, candidates_.begin() + end, stronger);
-    for (size_t i = begin; i < end && static_cast<int>(fresh_.size()) < max_new; ++i) {
-      const int c = candidates_[i].cell;
-      const cv::Point pixel = CellArgMax(c);
-      const float px = static_cast<float>(pixel.x);
-      const float py = static_cast<float>(pixel.y);
-      const int cx = c % cells_x_;
-      const int cy = c / cells_x_;
-      bool free = true;
-      for (int ny = std::max(0, cy - 1); free && ny <= std::min(cells_y_ - 1, cy + 1); ++ny) {
-        for (int nx = std::max(0, cx - 1); free && nx <= std::min(cells_x_ - 1, cx + 1); ++nx) {
-          const int nc = ny * cells_x_ + nx;
-          for (int t = track_cell_start_[nc]; t < track_cell_start_[nc + 1]; ++t) {
-            const cv::Point2f q = existing[track_order_[t]] - origin;
-            if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) {
-              free = false;
-              break;
-            }
-          }
-          const int a = accepted_in_cell_[nc];
-          if (free && a >= 0) {
-            const cv::Point2f& q = fresh_[a];
-            if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) free = false;
-          }
+    if (!(cell_response_[c] > threshold)) continue;
+    const int pixel = cell_argmax_[c];
+    const float px = static_cast<float>(pixel % size_.width);
+    const float py = static_cast<float>(pixel / size_.width);
+    const int cx = c % cells_x_;
+    const int cy = c / cells_x_;
+    bool free = true;
+    for (int ny = std::max(0, cy - 1); free && ny <= std::min(cells_y_ - 1, cy + 1); ++ny) {
+      const int row = ny * cells_x_;
+      const int t0 = track_cell_start_[row + std::max(0, cx - 1)];
+      const int t1 = track_cell_start_[row + std::min(cells_x_ - 1, cx + 1) + 1];
+      for (int t = t0; t < t1; ++t) {
+        const cv::Point2f q = existing[track_order_[t]] - origin;
+        if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) {
+          free = false;
+          break;
         }
       }
-      if (!free) continue;
-      accepted_in_cell_[c] = static_cast<int32_t>(fresh_.size());
-      fresh_.emplace_back(px, py);
     }
-    begin = end;
+    if (!free) continue;
+    uint32_t bits;
+    std::memcpy(&bits, &cell_response_[c], sizeof bits);
+    candidates_.push_back({~bits, c, pixel});
+  }
+  SortCandidates();
+  fresh_.clear();
+  for (const Candidate& cand : candidates_) {
+    if (static_cast<int>(fresh_.size()) >= max_new) break;
+    const int c = cand.cell;
+    const float px = static_cast<float>(cand.pixel % size_.width);
+    const float py = static_cast<float>(cand.pixel / size_.width);
+    const int cx = c % cells_x_;
+    const int cy = c / cells_x_;
+    bool free = true;
+    for (int ny = std::max(0, cy - 1); free && ny <= std::min(cells_y_ - 1, cy + 1); ++ny) {
+      for (int nx = std::max(0, cx - 1); free && nx <= std::min(cells_x_ - 1, cx + 1); ++nx) {
+        const int a = accepted_in_cell_[ny * cells_x_ + nx];
+        if (a >= 0) {
+          const cv::Point2f& q = fresh_[a];
+          if ((q.x - px) * (q.x - px) + (q.y - py) * (q.y - py) < md2) free = false;
+        }
+      }
+    }
+    if (!free) continue;
+    accepted_in_cell_[c] = static_cast<int32_t>(fresh_.size());
+    fresh_.emplace_back(px, py);
   }
   for (auto& p : fresh_) {
     accepted_in_cell_[cell_of(p.x, p.y)] = -1;
