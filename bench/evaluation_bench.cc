@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <random>
 
-#include "aerostack/evaluation/hungarian.h"
+#include "aerostack/util/hungarian.h"
 #include "aerostack/evaluation/sequence_evaluation.h"
 #include "aerostack/util/timer.h"
 

@@ -8,7 +8,7 @@
 
 #include <algorithm>
 
-#include "aerostack/evaluation/hungarian.h"
+#include "aerostack/util/hungarian.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 

@@ -1,5 +1,5 @@
 aerostack_add_library(NAME util
-  SOURCES error.cc logging.cc options.cc atomic_file.cc progress.cc stop_signal.cc timer.cc
+  SOURCES error.cc logging.cc options.cc atomic_file.cc progress.cc stop_signal.cc timer.cc hungarian.cc
   DEPS fmt::fmt Threads::Threads)
 
 if(AEROSTACK_BUILD_TESTS)
@@ -10,3 +10,4 @@ endif()
 
 aerostack_add_test(NAME util/options_test SOURCES options_test.cc DEPS aerostack_util)
 aerostack_add_test(NAME util/atomic_file_test SOURCES atomic_file_test.cc DEPS aerostack_util)
+aerostack_add_test(NAME util/hungarian_test SOURCES hungarian_test.cc DEPS aerostack_util)

@@ -1,6 +1,7 @@
 // Exact maximum-weight one-to-one assignment (Hungarian / Munkres method),
 // used to map detections to ground truth per frame (METHOD.md item 1.2,
-// Kasturi et al. TPAMI 2009; F4DE common/lib/BipartiteMatch.pm).
+// Kasturi et al. TPAMI 2009; F4DE common/lib/BipartiteMatch.pm) and tracks
+// to detections (tracking/tracker.h).
 //
 // Input: a rows x cols weight matrix (row-major) and a mask of allowed pairs.
 // Output: a matching (each row and each column used at most once) of allowed

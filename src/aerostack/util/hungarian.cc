@@ -1,4 +1,4 @@
-#include "aerostack/evaluation/hungarian.h"
+#include "aerostack/util/hungarian.h"
 
 #include <algorithm>
 #include <cmath>
