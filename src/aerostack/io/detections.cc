@@ -43,6 +43,13 @@ class JsonLinesWriter : public DetectionWriter {
                           {"h", d.box.h},         {"score", d.score}, {"method", d.method},
                           {"source", d.source}};
       if (d.stack_id >= 0) o["stack_id"] = d.stack_id;
+      if (d.id >= 0) o["id"] = d.id;
+      if (d.has_motion) {
+        o["vx_px"] = d.vx_px;
+        o["vy_px"] = d.vy_px;
+        o["speed_kmh"] = d.speed_kmh;
+        o["heading_deg"] = d.heading_deg;
+      }
       j["detections"].push_back(std::move(o));
     }
     file_.Write(j.dump() + "\n");

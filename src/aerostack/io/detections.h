@@ -1,11 +1,13 @@
 // Detections and their output formats.
 //
-// MOTChallenge CSV: frame,id,x,y,w,h,conf,-1,-1,-1 with id -1 (untracked
-//   detections). Frames are 0-based (as everywhere in aerostack) unless the
+// MOTChallenge CSV: frame,id,x,y,w,h,conf,-1,-1,-1 with the track id, or
+//   -1 for untracked detections. Frames are 0-based (as everywhere in aerostack) unless the
 //   writer is told to write 1-based frames (MOTChallenge's own convention).
 // JSON Lines: one object per frame:
 //   {"frame":0,"detections":[{"x":..,"y":..,"w":..,"h":..,"score":..,
 //     "method":"segmentation","source":"stack","stack_id":3}]}
+//   A tracked detection adds "id" and, once its track has a velocity,
+//   "vx_px","vy_px" (px/frame), "speed_kmh" and "heading_deg".
 // Both writers append one frame at a time and flush, so an interrupted run
 // keeps every finished frame (see util/atomic_file.h).
 #pragma once
@@ -26,6 +28,11 @@ struct Detection {
   std::string source;   // "roi" (motion ROI) or "stack" (stacked image)
   int stack_id = -1;    // master vector id when source == "stack"
   int id = -1;          // track id; -1 for untracked detections
+  // Track state (tracking/tracker.h), when has_motion: motion over the ground
+  // in current-image px per frame (camera motion removed), ground speed in
+  // km/h and heading in degrees clockwise from image up.
+  bool has_motion = false;
+  double vx_px = 0, vy_px = 0, speed_kmh = 0, heading_deg = 0;
 };
 
 class DetectionWriter {

@@ -1,0 +1,255 @@
+#include "aerostack/tracking/tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "aerostack/util/hungarian.h"
+#include "aerostack/util/options.h"
+
+namespace aerostack {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMpsToKmh = 3.6;
+
+double HeadingDeg(cv::Point2d v) {
+  double deg = std::atan2(v.x, -v.y) * 180.0 / kPi;
+  if (deg < 0) deg += 360.0;
+  return deg;
+}
+
+}  // namespace
+
+std::string_view ToString(TrackerKind k) {
+  switch (k) {
+    case TrackerKind::kOff: return "off";
+    case TrackerKind::kAerostack: return "aerostack";
+    case TrackerKind::kSort: return "sort";
+  }
+  return "?";
+}
+
+bool FromString(std::string_view s, TrackerKind* k) {
+  return EnumFromString(s, {TrackerKind::kOff, TrackerKind::kAerostack, TrackerKind::kSort}, k);
+}
+
+void TrackingOptions::DescribeFields(OptionSet* set) {
+  set->AddEnum("tracker", &tracker,
+               "track ids: aerostack (camera-compensated, stacks as identity cues), sort (the "
+               "SORT baseline, image coordinates) or off",
+               {TrackerKind::kOff, TrackerKind::kAerostack, TrackerKind::kSort});
+  set->Add("confirm_hits", &confirm_hits, "matched frames before a track is confirmed",
+           Range{1, 1000});
+  set->Add("stack_confirms", &stack_confirms,
+           "a detection from a stack confirms its new track at once (aerostack)");
+  set->Add("max_coast_s", &max_coast_s,
+           "how long a confirmed track coasts without detection before it ends, s (aerostack)",
+           Range{0.0, 60.0});
+  set->Add("gate_chi2", &gate_chi2,
+           "gate on the squared Mahalanobis distance of a detection centre (aerostack)",
+           Range{0.1, 1000.0});
+  set->Add("min_iou", &min_iou,
+           "pairs overlapping at least this IoU are allowed outside the gate (aerostack)",
+           Range{0.0, 1.0});
+  set->Add("stack_bonus", &stack_bonus,
+           "assignment weight added for a detection from the stack the track last took",
+           Range{0.0, 10.0});
+  set->Add("accel_sigma_mps2", &accel_sigma_mps2, "process noise: vehicle acceleration, m/s^2",
+           Range{0.01, 100.0});
+  set->Add("position_sigma_px", &position_sigma_px, "detection centre noise, px",
+           Range{0.01, 100.0});
+  set->Add("initial_speed_sigma_kmh", &initial_speed_sigma_kmh,
+           "velocity spread of a new track, km/h", Range{0.1, 1000.0});
+  set->Add("size_smoothing", &size_smoothing,
+           "weight of a new detection's size in the track's box (1 = no smoothing)",
+           Range{0.01, 1.0});
+  set->Add("sort_min_iou", &sort_min_iou, "SORT baseline: minimum IoU of an assignment",
+           Range{0.0, 1.0});
+  set->Add("sort_max_age", &sort_max_age,
+           "SORT baseline: frames without detection before a track is dropped", Range{0, 1000});
+  set->Add("trail_frames", &trail_frames, "frames of trail drawn behind each track in --video",
+           Range{0, 10000});
+}
+
+void TrackingOptions::Check() const { CheckFields(*this); }
+
+Tracker::Tracker(const TrackingOptions& options, double gsd_m_per_px, double fps)
+    : options_(options), gsd_m_per_px_(gsd_m_per_px), fps_(fps) {
+  options_.Check();
+  CheckOption(gsd_m_per_px > 0, "pipeline", "gsd_m_per_px", gsd_m_per_px, "must be > 0");
+  CheckOption(fps > 0, "pipeline", "fps", fps, "must be > 0");
+}
+
+Box Tracker::PredictedBox(const Track& t) const {
+  const cv::Point2d c = t.filter.position();
+  return {c.x - 0.5 * t.w, c.y - 0.5 * t.h, t.w, t.h};
+}
+
+void Tracker::EndTrack(const Track& t, std::vector<TrackSummary>* finished) const {
+  if (t.id < 0 || finished == nullptr) return;
+  TrackSummary s;
+  s.id = t.id;
+  s.first_frame = t.first_frame;
+  s.last_frame = t.last_frame;
+  s.frames = t.hits;
+  s.duration_s = t.last_hit_time_s - t.first_time_s;
+  s.path_length_m = t.path_px_m;
+  s.mean_speed_kmh = s.duration_s > 0 ? s.path_length_m / s.duration_s * kMpsToKmh : 0.0;
+  s.max_speed_kmh = t.max_speed_kmh;
+  finished->push_back(s);
+}
+
+void Tracker::Finish(std::vector<TrackSummary>* finished) {
+  for (const Track& t : tracks_) EndTrack(t, finished);
+  tracks_.clear();
+}
+
+std::vector<TrackTrail> Tracker::Trails() const {
+  std::vector<TrackTrail> out;
+  for (const Track& t : tracks_) {
+    if (t.id < 0) continue;
+    out.push_back({t.id, {t.trail.begin(), t.trail.end()}});
+  }
+  return out;
+}
+
+void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detections,
+                     std::vector<TrackSummary>* finished) {
+  const bool sort = options_.tracker == TrackerKind::kSort;
+  const double dt = have_time_ ? std::max(0.0, frame.time_s - last_time_s_) : 0.0;
+  have_time_ = true;
+  last_time_s_ = frame.time_s;
+  last_frame_ = frame.frame;
+
+  // Cut: no camera motion, so no prediction can carry a track over.
+  if (!sort && !frame.registered) Finish(finished);
+
+  for (Track& t : tracks_) {
+    if (!sort) {
+      const cv::Point2d c0 = t.filter.position();
+      const double scale = std::sqrt(std::abs(cv::determinant(
+          HomographyJacobian(frame.H_curr_from_prev, c0))));
+      t.filter.WarpBy(frame.H_curr_from_prev);
+      if (std::isfinite(scale) && scale > 0) {
+        t.w *= scale;
+        t.h *= scale;
+      }
+      t.last_hit_pos = Apply(frame.H_curr_from_prev, t.last_hit_pos);
+      for (cv::Point2d& p : t.trail) p = Apply(frame.H_curr_from_prev, p);
+    }
+    t.filter.Predict(dt);
+  }
+
+  const int rows = static_cast<int>(tracks_.size());
+  const int cols = static_cast<int>(detections->size());
+  weights_.assign(static_cast<size_t>(rows) * cols, 0.0);
+  allowed_.assign(static_cast<size_t>(rows) * cols, 0);
+  for (int r = 0; r < rows; ++r) {
+    const Track& t = tracks_[r];
+    const Box pred = PredictedBox(t);
+    for (int c = 0; c < cols; ++c) {
+      const Detection& d = (*detections)[c];
+      const double iou = IoU(pred, d.box);
+      const size_t k = static_cast<size_t>(r) * cols + c;
+      if (sort) {
+        allowed_[k] = iou >= options_.sort_min_iou && iou > 0;
+        weights_[k] = iou;
+        continue;
+      }
+      const double d2 = t.filter.Mahalanobis2(d.box.center());
+      const bool same_stack = d.stack_id >= 0 && d.stack_id == t.last_stack_id;
+      allowed_[k] = d2 <= options_.gate_chi2 || (iou >= options_.min_iou && iou > 0) ||
+                    (same_stack && d2 <= 4 * options_.gate_chi2);
+      weights_[k] = iou + std::exp(-0.5 * d2) + (same_stack ? options_.stack_bonus : 0.0);
+    }
+  }
+  const std::vector<AssignmentPair> pairs = MaxWeightAssignment(weights_, allowed_, rows, cols);
+
+  std::vector<int> track_of_det(cols, -1);
+  std::vector<char> matched(rows, 0);
+  for (const AssignmentPair& p : pairs) {
+    track_of_det[p.col] = p.row;
+    matched[p.row] = 1;
+  }
+  const double speed_scale = gsd_m_per_px_ * kMpsToKmh;  // px/s -> km/h
+  const auto apply = [&](Track& t, Detection& d, bool first) {
+    const cv::Point2d z = d.box.center();
+    if (!first) t.filter.Update(z);
+    const double a = options_.size_smoothing;
+    t.w = first ? d.box.w : (1 - a) * t.w + a * d.box.w;
+    t.h = first ? d.box.h : (1 - a) * t.h + a * d.box.h;
+    const cv::Point2d pos = t.filter.position();
+    if (!first) t.path_px_m += std::hypot(pos.x - t.last_hit_pos.x, pos.y - t.last_hit_pos.y) *
+                               gsd_m_per_px_;
+    t.last_hit_pos = pos;
+    ++t.hits;
+    t.missed_frames = 0;
+    t.last_frame = frame.frame;
+    t.last_hit_time_s = frame.time_s;
+    t.last_stack_id = d.stack_id;
+    t.trail.push_back(pos);
+    while (static_cast<int>(t.trail.size()) > std::max(1, options_.trail_frames)) {
+      t.trail.pop_front();
+    }
+    if (t.id < 0 && (t.hits >= options_.confirm_hits ||
+                     (!sort && options_.stack_confirms && d.stack_id >= 0))) {
+      t.id = next_id_++;
+    }
+    if (t.id >= 0) {
+      d.id = t.id;
+      if (t.hits >= 2) {
+        const cv::Point2d v = t.filter.velocity();
+        const double speed = std::hypot(v.x, v.y) * speed_scale;
+        if (t.hits >= options_.confirm_hits) t.max_speed_kmh = std::max(t.max_speed_kmh, speed);
+        d.has_motion = true;
+        d.vx_px = v.x / fps_;
+        d.vy_px = v.y / fps_;
+        d.speed_kmh = speed;
+        d.heading_deg = HeadingDeg(v);
+      }
+    }
+  };
+
+  for (int c = 0; c < cols; ++c) {
+    Detection& d = (*detections)[c];
+    d.id = -1;
+    d.has_motion = false;
+    if (track_of_det[c] >= 0) apply(tracks_[track_of_det[c]], d, false);
+  }
+
+  // Misses: tentative tracks drop out, confirmed ones coast until too old.
+  std::vector<Track> kept;
+  kept.reserve(tracks_.size() + cols);
+  for (int r = 0; r < rows; ++r) {
+    Track& t = tracks_[r];
+    if (!matched[r]) {
+      ++t.missed_frames;
+      const bool expired = t.id < 0 ||
+                           (sort ? t.missed_frames > options_.sort_max_age
+                                 : frame.time_s - t.last_hit_time_s > options_.max_coast_s);
+      if (expired) {
+        EndTrack(t, finished);
+        continue;
+      }
+    }
+    kept.push_back(std::move(t));
+  }
+  tracks_ = std::move(kept);
+
+  const double accel_px = options_.accel_sigma_mps2 / gsd_m_per_px_;
+  const double speed0_px = options_.initial_speed_sigma_kmh / speed_scale;
+  for (int c = 0; c < cols; ++c) {
+    if (track_of_det[c] >= 0) continue;
+    Detection& d = (*detections)[c];
+    Track t{ConstantVelocityFilter(d.box.center(), accel_px, options_.position_sigma_px,
+                                   speed0_px)};
+    t.first_frame = frame.frame;
+    t.first_time_s = frame.time_s;
+    t.last_hit_pos = d.box.center();
+    apply(t, d, true);
+    tracks_.push_back(std::move(t));
+  }
+}
+
+}  // namespace aerostack

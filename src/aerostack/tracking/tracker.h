@@ -1,0 +1,165 @@
+// Multi-object tracker: one id per vehicle while it is in view, with its
+// velocity, ground speed and path.
+//
+// Per frame (frame time t from FrameResult::time_s, so dropped frames give
+// the right motion):
+//  * aerostack (default): every track's constant-velocity Kalman filter
+//    (kalman.h) is carried into the new image by the camera homography
+//    H_curr_from_prev and predicted by t - t_prev; an unregistered frame (a
+//    cut, no trustworthy camera motion) ends every track. Tracks and
+//    detections are assigned by the maximum-weight one-to-one assignment
+//    (util/hungarian.h) of
+//        w = IoU(predicted box, detection) + exp(-d^2 / 2)
+//            + stack_bonus  (detection from the stack the track last took)
+//    over pairs with d^2 <= gate_chi2, or IoU >= min_iou, or the same stack
+//    and d^2 <= 4 gate_chi2, d^2 the Mahalanobis distance of the detection's
+//    centre from the prediction. A stack follows one master vector, so its
+//    id is an identity cue: a detection from a stack may also confirm a new
+//    track at once (stack_confirms).
+//  * sort: the SORT baseline (Bewley et al., ICIP 2016): IoU-only
+//    assignment (IoU >= sort_min_iou) with a constant-velocity Kalman filter
+//    in image coordinates, no camera compensation, tracks dropped after
+//    sort_max_age frames without a detection.
+// Both: an unmatched detection starts a tentative track, confirmed after
+// confirm_hits matched frames (SORT's min_hits); a tentative track that
+// misses a frame is dropped; a confirmed track coasts on its prediction up
+// to max_coast_s (aerostack) without detection, then ends. Track ids count
+// from 1 in the order tracks are confirmed; detections of tentative tracks
+// keep id -1. Ended tracks leave the tracker (memory stays bounded).
+//
+// Velocities are the filter's, camera motion removed (motion over the ground
+// in current-image px); ground speed = |v| * gsd * 3.6 km/h, heading in
+// degrees clockwise from image up. A finished track's mean speed is its
+// filtered path length over the time between its first and last detection.
+#pragma once
+
+#include <deque>
+#include <string_view>
+#include <vector>
+
+#include "aerostack/geometry/homography.h"
+#include "aerostack/io/detections.h"
+#include "aerostack/tracking/kalman.h"
+
+namespace aerostack {
+
+class OptionSet;
+
+enum class TrackerKind { kOff, kAerostack, kSort };
+std::string_view ToString(TrackerKind k);
+bool FromString(std::string_view s, TrackerKind* k);
+
+struct TrackingOptions {
+  static constexpr const char* kSection = "tracking";
+  TrackerKind tracker = TrackerKind::kAerostack;
+  // Matched frames before a track is confirmed and gets an id (SORT's
+  // min_hits = 3).
+  int confirm_hits = 3;
+  // A detection from a stack confirms its new track at once: a stack exists
+  // only for a master vector followed over several frames [GUESS].
+  bool stack_confirms = true;
+  // How long a confirmed track coasts without detection before it ends, s
+  // [GUESS: 0.6 s, a vehicle under a tree or a few missed detections].
+  double max_coast_s = 0.6;
+  // Gate on the squared Mahalanobis distance of a detection's centre
+  // (chi-square, 2 dof: 13.8 = 99.9 %).
+  double gate_chi2 = 13.8;
+  // Pairs overlapping at least this much are allowed outside the gate
+  // [GUESS: SORT's IoU_min].
+  double min_iou = 0.3;
+  // Weight added when the detection comes from the stack the track last
+  // took [GUESS].
+  double stack_bonus = 0.5;
+  // Process noise: vehicle acceleration, m/s^2 [GUESS: brisk urban
+  // driving].
+  double accel_sigma_mps2 = 3.0;
+  // Detection centre noise, px [GUESS].
+  double position_sigma_px = 2.0;
+  // Velocity spread of a new track, km/h [GUESS: urban speeds].
+  double initial_speed_sigma_kmh = 50.0;
+  // Weight of a new detection's width and height in the track's box
+  // (exponential smoothing) [GUESS].
+  double size_smoothing = 0.5;
+  // SORT baseline: minimum IoU of an assignment and frames without
+  // detection before a track is dropped (Bewley et al.: 0.3 and 1).
+  double sort_min_iou = 0.3;
+  int sort_max_age = 1;
+  // Frames of trail drawn behind each track in the annotated video.
+  int trail_frames = 25;
+
+  void DescribeFields(OptionSet* set);
+  void Check() const;
+};
+
+// One frame's camera motion and time, from the pipeline's FrameResult.
+struct TrackerFrame {
+  int frame = 0;
+  double time_s = 0;       // seconds since the first frame
+  bool registered = false;  // false: camera motion unknown (ends every track)
+  Homography H_curr_from_prev = Homography::eye();
+};
+
+// A track that ended (one line of the --tracks file).
+struct TrackSummary {
+  int id = -1;
+  int first_frame = 0, last_frame = 0;  // first and last frame with a detection
+  int frames = 0;                       // frames with a detection
+  double duration_s = 0;                // time between first and last detection
+  double mean_speed_kmh = 0;            // path_length_m / duration_s * 3.6
+  double max_speed_kmh = 0;             // of the filter, once confirmed
+  double path_length_m = 0;             // filtered centres, over the ground
+};
+
+// A confirmed track's recent centres in the current image, oldest first.
+struct TrackTrail {
+  int id = -1;
+  std::vector<cv::Point2d> points;
+};
+
+class Tracker {
+ public:
+  // Throws aerostack::Error for invalid options (options.tracker != off).
+  Tracker(const TrackingOptions& options, double gsd_m_per_px, double fps);
+
+  // Assigns track ids and track state to *detections (image coordinates of
+  // this frame) and appends the tracks that ended to *finished.
+  void Update(const TrackerFrame& frame, std::vector<Detection>* detections,
+              std::vector<TrackSummary>* finished);
+  // End of input: every confirmed track ends.
+  void Finish(std::vector<TrackSummary>* finished);
+
+  std::vector<TrackTrail> Trails() const;
+  size_t live_tracks() const { return tracks_.size(); }
+
+ private:
+  struct Track {
+    ConstantVelocityFilter filter;
+    double w = 0, h = 0;  // box size, px
+    int id = -1;          // -1 while tentative
+    int hits = 0;
+    int missed_frames = 0;
+    int last_stack_id = -1;
+    int first_frame = 0, last_frame = 0;
+    double first_time_s = 0, last_hit_time_s = 0;
+    double path_px_m = 0;       // path length so far, m
+    cv::Point2d last_hit_pos{};  // filtered centre at the last hit, current image
+    double max_speed_kmh = 0;
+    std::deque<cv::Point2d> trail{};
+  };
+  void EndTrack(const Track& t, std::vector<TrackSummary>* finished) const;
+  Box PredictedBox(const Track& t) const;
+
+  TrackingOptions options_;
+  double gsd_m_per_px_;
+  double fps_;
+  std::vector<Track> tracks_;
+  int next_id_ = 1;
+  bool have_time_ = false;
+  double last_time_s_ = 0;
+  int last_frame_ = -1;
+  // Per-frame buffers.
+  std::vector<double> weights_;
+  std::vector<char> allowed_;
+};
+
+}  // namespace aerostack
