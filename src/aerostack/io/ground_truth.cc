@@ -3,6 +3,7 @@
 #include "aerostack/io/text_fields.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include <fmt/core.h>
 
@@ -68,6 +69,7 @@ GroundTruth ParseGroundTruth(std::string_view text, const std::string& name,
     if (f.size() == 5) {
       o.frame = ParseInteger(f[0], where, "frame");
       o.id = 0;
+      o.has_id = false;
       o.box = {ParseNumber(f[1], where, "x"), ParseNumber(f[2], where, "y"),
                ParseNumber(f[3], where, "w"), ParseNumber(f[4], where, "h")};
     } else if (f.size() >= 6) {
@@ -108,6 +110,9 @@ GroundTruth ParseGroundTruth(std::string_view text, const std::string& name,
       }
     }
     if (options.dnc_classes.count(o.object_class) != 0) o.consider = false;
+    if (const auto colon = where.rfind(':'); colon != std::string::npos) {
+      o.line = std::atoi(where.c_str() + colon + 1);
+    }
     gt.objects.push_back(o);
   });
   return gt;

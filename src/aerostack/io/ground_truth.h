@@ -42,6 +42,8 @@ struct GtObject {
   bool consider = true;  // false: do-not-care
   ObjectClass object_class = ObjectClass::kCar;
   double visibility = 1.0;
+  bool has_id = true;  // false for the simple form, which has no id column
+  int line = 0;        // line in the file it was read from (1-based; 0 = not read)
 };
 
 struct GroundTruth {
