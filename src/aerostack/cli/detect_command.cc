@@ -24,6 +24,8 @@ namespace fs = std::filesystem;
 struct DetectFlags {
   std::string input;
   std::string out, json, video, gt, write_homographies, dump_motion, dump_stacks;
+  std::string tracks;
+  bool tracks_only = false;
   std::vector<int> dump_frames;
   bool one_based = false, gt_one_based = false, no_progress = false;
   std::optional<int> first_frame, max_frames;
@@ -40,6 +42,11 @@ CommandRun SetUp(CLI::App* sub) {
                   "detections as MOTChallenge CSV (frame,id,x,y,w,h,conf,-1,-1,-1)");
   sub->add_option("--json", f->json, "detections as JSON Lines, one object per frame");
   sub->add_option("--video", f->video, "annotated video (.mp4 or .avi)");
+  sub->add_option("--tracks", f->tracks,
+                  "finished tracks as CSV (id,first_frame,last_frame,frames,duration_s,"
+                  "mean_speed_kmh,max_speed_kmh,path_length_m)");
+  sub->add_flag("--tracks-only", f->tracks_only,
+                "write only detections with a track id (leave unconfirmed ones out)");
   sub->add_option("--gt", f->gt,
                   "ground truth (MOT gt or frame,x,y,w,h) to score against; found automatically "
                   "beside frames written by `aerostack simulate`");
@@ -110,6 +117,8 @@ CommandRun SetUp(CLI::App* sub) {
     outputs.jsonl_path = f->json;
     outputs.video_path = f->video;
     outputs.homographies_path = f->write_homographies;
+    outputs.tracks_path = f->tracks;
+    outputs.tracks_only = f->tracks_only;
     outputs.dump_motion_dir = f->dump_motion;
     outputs.dump_stacks_dir = f->dump_stacks;
     outputs.dump_frames = {f->dump_frames.begin(), f->dump_frames.end()};
@@ -134,7 +143,11 @@ CommandRun SetUp(CLI::App* sub) {
                  stdout);
       std::printf("ground truth: %s\n", gt_path.c_str());
     }
-    for (const auto& p : {f->out, f->json, f->video, f->write_homographies}) {
+    if (options.pipeline.tracking.tracker != TrackerKind::kOff) {
+      std::printf("tracks: %lld confirmed (%s)\n", summary.tracks,
+                  std::string(ToString(options.pipeline.tracking.tracker)).c_str());
+    }
+    for (const auto& p : {f->out, f->json, f->video, f->write_homographies, f->tracks}) {
       if (!p.empty()) std::printf("wrote %s\n", p.c_str());
     }
     return summary.interrupted ? 130 : 0;

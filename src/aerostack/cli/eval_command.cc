@@ -8,11 +8,16 @@
 // score threshold varies (evaluation/score_sweep.h), and --sweep-blocks N a
 // two-fold check of the threshold chosen for --target-recall.
 // --merged-by-speed EDGES bins the merged detections by the relative speed
-// of the vehicles they hold (evaluation/merge_speed.h).
+// of the vehicles they hold (evaluation/merge_speed.h). Tracking metrics
+// (evaluation/tracking_metrics.h) follow when the detections carry track ids
+// and the ground truth has object ids (--tracking requires them); --tracks
+// FILE with --homographies compares track speeds (evaluation/track_speed.h).
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -26,8 +31,11 @@
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/score_sweep.h"
 #include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/evaluation/track_speed.h"
+#include "aerostack/evaluation/tracking_metrics.h"
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/io/homography_io.h"
+#include "aerostack/tracking/track_file.h"
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/logging.h"
@@ -58,6 +66,10 @@ struct EvalState {
   // Merged detections binned by relative speed (merge_speed.h).
   std::string merged_by_speed;
   int merged_speed_window = 10;
+  // Tracking metrics and track speeds.
+  bool tracking = false;
+  std::vector<std::string> tracks;  // one --tracks file per --det file
+  double min_track_s = TrackSpeedOptions{}.min_duration_s;
 };
 
 std::vector<std::string> ColumnNames(const EvalState& s) {
@@ -94,9 +106,19 @@ int RunEval(const EvalState& s) {
   read.dnc_classes = ParseClassList(s.dnc_classes, "--dnc-class");
   if (!s.json.empty()) CheckWritableOutputPath(s.json);
 
-  if (s.moving_kmh.has_value() != !s.homographies.empty()) {
+  if (s.moving_kmh.has_value() && s.homographies.empty()) {
     throw Error(
         "--moving-kmh and --homographies go together (the camera motion gives the ground speed)");
+  }
+  if (!s.tracks.empty() && s.tracks.size() != s.det.size()) {
+    throw Error(fmt::format("--tracks given {} times for {} --det files", s.tracks.size(),
+                            s.det.size()));
+  }
+  if (!s.homographies.empty() && !s.moving_kmh && s.tracks.empty()) {
+    throw Error("--homographies is for --moving-kmh or --tracks");
+  }
+  if (!s.tracks.empty() && s.homographies.empty()) {
+    throw Error("--tracks needs --homographies (the camera motion gives the ground truth's speed)");
   }
   GroundTruth gt = ReadGroundTruth(s.gt, read);
   if (gt.objects.empty()) LogWarning("{}: ground truth holds no boxes", s.gt);
@@ -128,6 +150,14 @@ int RunEval(const EvalState& s) {
     speed_edges = ParseThresholdList(s.merged_by_speed, "--merged-by-speed");
   }
   std::vector<std::string> speed_lines;
+  std::vector<std::pair<std::string, TrackingResult>> tracking_columns;
+  std::vector<std::string> track_speed_lines;
+  bool gt_checked = false;
+  const bool gt_has_ids = std::all_of(gt.objects.begin(), gt.objects.end(), [](const GtObject& o) {
+    return o.has_id && (o.id >= 0 || !o.consider);
+  });
+  std::map<int, Homography> track_homographies;
+  if (!s.tracks.empty()) track_homographies = ReadHomographies(s.homographies);
   for (size_t i = 0; i < s.det.size(); ++i) {
     const std::vector<FrameDetections> detections = ReadDetectionsFile(s.det[i], s.one_based);
     const SequenceEvaluation e = EvaluateSequence(options, gt, detections);
@@ -155,10 +185,57 @@ int RunEval(const EvalState& s) {
                               {"window_frames", s.merged_speed_window}};
       speed_lines.push_back(names[i] + ": " + FormatMergeSpeedBins(bins, s.merged_speed_window));
     }
+    const bool has_tracks = std::any_of(detections.begin(), detections.end(), [](const auto& fd) {
+      return std::any_of(fd.detections.begin(), fd.detections.end(),
+                         [](const Detection& d) { return d.id >= 0; });
+    });
+    if (s.tracking || (has_tracks && gt_has_ids)) {
+      if (!gt_checked) CheckTrackingGroundTruth(gt, s.gt);
+      gt_checked = true;
+      const TrackingResult t = EvaluateTracking(options, gt, detections, s.det[i]);
+      tracking_columns.push_back({names[i], t});
+      j["tracking"] = {{"mota", t.mota},
+                       {"motp", t.motp},
+                       {"idf1", t.idf1},
+                       {"idp", t.idp},
+                       {"idr", t.idr},
+                       {"hota", t.hota},
+                       {"deta", t.deta},
+                       {"assa", t.assa},
+                       {"loca", t.loca},
+                       {"id_switches", t.id_switches},
+                       {"id_switches_per_100_gt_tracks",
+                        t.gt_tracks > 0 ? 100.0 * t.id_switches / t.gt_tracks : 0.0},
+                       {"fragmentations", t.fragmentations},
+                       {"mostly_tracked", t.mostly_tracked},
+                       {"partially_tracked", t.partially_tracked},
+                       {"mostly_lost", t.mostly_lost},
+                       {"gt_tracks", t.gt_tracks},
+                       {"predicted_tracks", t.predicted_tracks},
+                       {"untracked_detections", t.untracked},
+                       {"hota_alpha", t.hota_alpha}};
+    }
+    if (!s.tracks.empty()) {
+      const TrackSpeedOptions speed{s.moving.gsd_m_per_px, s.moving.fps, s.min_track_s};
+      const TrackSpeedResult ts = CompareTrackSpeeds(options, gt, detections,
+                                                     ReadTrackFile(s.tracks[i]),
+                                                     track_homographies, speed);
+      track_speed_lines.push_back(names[i] + ": " + FormatTrackSpeedLine(speed, ts));
+      j["track_speed"] = {{"tracks", ts.rows.size()},
+                          {"mae_kmh", ts.mae_kmh},
+                          {"max_abs_kmh", ts.max_abs_kmh},
+                          {"shorter", ts.shorter},
+                          {"unmatched", ts.unmatched},
+                          {"min_duration_s", s.min_track_s}};
+    }
     json_columns.push_back(std::move(j));
   }
   std::fputs(FormatResultTable(columns).c_str(), stdout);
   for (const std::string& line : speed_lines) std::printf("%s\n", line.c_str());
+  if (!tracking_columns.empty()) {
+    std::printf("\n%s", FormatTrackingTable(tracking_columns).c_str());
+  }
+  for (const std::string& line : track_speed_lines) std::printf("%s\n", line.c_str());
   if (!thresholds.empty()) {
     const std::vector<FrameDetections> det = ReadDetectionsFile(s.det[0], s.one_based);
     const std::vector<ScoreSweepRow> rows = SweepScoreThreshold(options, gt, det, thresholds);
@@ -231,12 +308,22 @@ CommandRun SetUp(CLI::App* sub) {
                   "score only boxes whose ground speed is at least this (slower ones become "
                   "do-not-care); needs --homographies");
   sub->add_option("--homographies", s->homographies,
-                  "camera motion for --moving-kmh: 'frame h11 .. h33' per frame, as written by "
-                  "`detect --write-homographies` or `simulate`");
-  sub->add_option("--gsd", s->moving.gsd_m_per_px,
-                  "ground sampling distance for --moving-kmh, m/px")
+                  "camera motion for --moving-kmh and --tracks: 'frame h11 .. h33' per frame, as "
+                  "written by `detect --write-homographies` or `simulate`");
+  sub->add_flag("--tracking", s->tracking,
+                "require tracking metrics (ground truth with ids); without it they are computed "
+                "when both files carry ids");
+  sub->add_option("--tracks", s->tracks,
+                  "finished tracks file per --det (from `detect --tracks`): compares track "
+                  "speeds with the ground truth's; needs --homographies");
+  sub->add_option("--min-track-s", s->min_track_s,
+                  "with --tracks: compare tracks at least this long, s")
       ->capture_default_str();
-  sub->add_option("--fps", s->moving.fps, "frame rate for --moving-kmh")->capture_default_str();
+  sub->add_option("--gsd", s->moving.gsd_m_per_px,
+                  "ground sampling distance for --moving-kmh and --tracks, m/px")
+      ->capture_default_str();
+  sub->add_option("--fps", s->moving.fps, "frame rate for --moving-kmh and --tracks")
+      ->capture_default_str();
   sub->add_option("--moving-window", s->moving.window_frames,
                   "frames over which --moving-kmh measures the speed")
       ->capture_default_str();

@@ -19,6 +19,8 @@ void AddPipelineFlags(CLI::App* app, PipelineFlags* f) {
   app->add_option("--gsd", f->gsd, "ground sampling distance of the input, m/px");
   app->add_option("--fps", f->fps, "frame rate of the input, Hz");
   app->add_option("--threads", f->threads, "worker threads (0 = all cores)");
+  app->add_option("--tracker", f->tracker,
+                  "track ids: aerostack (default) | sort (the SORT baseline) | off");
 }
 
 void ApplyPipelineFlags(const PipelineFlags& f, AllOptions* o) {
@@ -48,6 +50,7 @@ void ApplyPipelineFlags(const PipelineFlags& f, AllOptions* o) {
     set("input.fps", std::to_string(*f.fps));
   }
   if (f.threads) set("pipeline.threads", std::to_string(*f.threads));
+  if (!f.tracker.empty()) set("tracking.tracker", f.tracker);
   o->Check();
 }
 

@@ -16,7 +16,7 @@ namespace aerostack::cli {
 struct PipelineFlags {
   std::string config_path;
   std::vector<std::string> assignments;
-  std::string method, stacking, init, stack_size;
+  std::string method, stacking, init, stack_size, tracker;
   std::optional<int> h_min, height, threads;
   std::optional<double> gsd, fps;
 };

@@ -1,12 +1,14 @@
 aerostack_add_library(NAME evaluation
   SOURCES metrics.cc sequence_evaluation.cc report.cc gt_statistics.cc detection_files.cc
           experiment.cc results_store.cc results_table.cc experiment_runner.cc plot.cc
-          moving_filter.cc score_sweep.cc merge_speed.cc tracking_metrics.cc
-  DEPS aerostack_io aerostack_geometry aerostack_util PkgConfig::TOMLPP nlohmann_json::nlohmann_json
+          moving_filter.cc score_sweep.cc merge_speed.cc tracking_metrics.cc track_speed.cc
+  DEPS aerostack_tracking aerostack_io aerostack_geometry aerostack_util PkgConfig::TOMLPP nlohmann_json::nlohmann_json
        Threads::Threads)
 
 aerostack_add_test(NAME evaluation/metrics_test SOURCES metrics_test.cc DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/tracking_metrics_test SOURCES tracking_metrics_test.cc
+                   DEPS aerostack_evaluation)
+aerostack_add_test(NAME evaluation/track_speed_test SOURCES track_speed_test.cc
                    DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/table2_golden_test SOURCES table2_golden_test.cc
                    DEPS aerostack_evaluation)

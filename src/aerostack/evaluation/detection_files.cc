@@ -56,6 +56,7 @@ std::vector<FrameDetections> ReadJsonLines(const std::string& path, bool one_bas
                Number(o, "h", where)};
       if (d.box.w < 0 || d.box.h < 0) throw Error(where + ": negative box size");
       if (o.contains("score") && o["score"].is_number()) d.score = o["score"].get<double>();
+      if (o.contains("id") && o["id"].is_number_integer()) d.id = o["id"].get<int>();
       dets.push_back(d);
     }
   }

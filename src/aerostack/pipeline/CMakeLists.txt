@@ -1,6 +1,6 @@
 aerostack_add_library(NAME pipeline
   SOURCES baseline_diff.cc pipeline.cc runner.cc uncovered_motion.cc
-  DEPS aerostack_stacking aerostack_detection aerostack_motion aerostack_io opencv_videoio
+  DEPS aerostack_tracking aerostack_stacking aerostack_detection aerostack_motion aerostack_io opencv_videoio
        Threads::Threads)
 
 aerostack_add_test(NAME pipeline/pipeline_test SOURCES pipeline_test.cc

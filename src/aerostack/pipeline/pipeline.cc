@@ -164,6 +164,7 @@ std::vector<std::unique_ptr<OptionSet>> BindOptionSets(PipelineConfig* config) {
   sets.push_back(BindOptions(&config->postprocess));
   sets.push_back(BindOptions(&config->stacking));
   sets.push_back(BindOptions(&config->baseline_diff));
+  sets.push_back(BindOptions(&config->tracking));
   return sets;
 }
 
@@ -176,6 +177,7 @@ void PipelineConfig::Check() const {
   c.postprocess.Check();
   c.stacking.Check();
   c.baseline_diff.Check();
+  c.tracking.Check();
 }
 
 Pipeline::Pipeline(const PipelineConfig& config) : config_(Resolve(config)) {

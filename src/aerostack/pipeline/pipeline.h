@@ -31,6 +31,7 @@
 #include "aerostack/motion/motion_detector.h"
 #include "aerostack/pipeline/baseline_diff.h"
 #include "aerostack/stacking/stack_manager.h"
+#include "aerostack/tracking/tracker.h"
 #include "aerostack/util/timer.h"
 
 namespace aerostack {
@@ -112,6 +113,7 @@ struct PipelineConfig {
   PostprocessOptions postprocess;
   StackingOptions stacking;
   BaselineDiffOptions baseline_diff;
+  TrackingOptions tracking;  // run by the runner (runner.h) on each frame's detections
   void Check() const;
 };
 

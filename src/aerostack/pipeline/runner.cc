@@ -14,6 +14,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "aerostack/motion/motion_output.h"
+#include "aerostack/tracking/track_drawing.h"
+#include "aerostack/tracking/track_file.h"
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/logging.h"
@@ -163,6 +165,13 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   if (!outputs.homographies_path.empty()) {
     homographies = std::make_unique<AtomicOutputFile>(outputs.homographies_path);
   }
+  std::unique_ptr<TrackFileWriter> track_file;
+  if (!outputs.tracks_path.empty()) {
+    if (config.tracking.tracker == TrackerKind::kOff) {
+      throw Error(outputs.tracks_path + ": a tracks file needs tracking (tracking.tracker is off)");
+    }
+    track_file = std::make_unique<TrackFileWriter>(outputs.tracks_path);
+  }
   CheckDirectory(outputs.dump_motion_dir, "--dump-motion");
   CheckDirectory(outputs.dump_stacks_dir, "--dump-stacks");
   cv::VideoWriter video;
@@ -181,6 +190,12 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   }
 
   Pipeline pipeline(config);
+  std::unique_ptr<Tracker> tracker;
+  if (config.tracking.tracker != TrackerKind::kOff) {
+    tracker = std::make_unique<Tracker>(config.tracking, config.pipeline.gsd_m_per_px,
+                                        config.pipeline.fps);
+  }
+  std::vector<TrackSummary> finished;
   PipelineRunSummary summary;
   std::map<int, std::vector<GtObject>> gt_by_frame;
   if (outputs.ground_truth != nullptr) gt_by_frame = outputs.ground_truth->ByFrame();
@@ -188,6 +203,13 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   ProgressLine progress("frames", source->frame_count());
   if (!outputs.progress) progress.set_enabled(false);
   const auto commit_all = [&] {
+    if (tracker) {
+      finished.clear();
+      tracker->Finish(&finished);
+      summary.tracks += static_cast<long long>(finished.size());
+      if (track_file) track_file->Write(finished);
+    }
+    if (track_file) track_file->Commit();
     for (auto& w : writers) w->Commit();
     if (homographies) homographies->Commit();
     if (video.isOpened()) {
@@ -208,6 +230,19 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
       if (!reader.Next(&frame)) break;
       summary.read_ms += wait.ElapsedMs();
       pipeline.Process(frame, &result);
+      if (tracker) {
+        Stopwatch track_watch;
+        finished.clear();
+        tracker->Update({result.frame, result.time_s, result.motion.registered,
+                         result.motion.H_curr_from_prev},
+                        &result.detections, &finished);
+        if (outputs.tracks_only) {
+          std::erase_if(result.detections, [](const Detection& d) { return d.id < 0; });
+        }
+        summary.stage_ms.Add("tracking", track_watch.ElapsedMs());
+        summary.tracks += static_cast<long long>(finished.size());
+        if (track_file) track_file->Write(finished);
+      }
       Stopwatch out;
       for (auto& w : writers) w->WriteFrame(result.frame, result.detections);
       if (homographies) {
@@ -218,6 +253,7 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
       if (auto it = gt_by_frame.find(result.frame); it != gt_by_frame.end()) gt = &it->second;
       if (video.isOpened()) {
         DrawAnnotations(frame, result, gt, &canvas);
+        if (tracker) DrawTracks(tracker->Trails(), &canvas);
         video.write(canvas);
       }
       if (!outputs.dump_motion_dir.empty() && ShouldDump(outputs, result.frame)) {
@@ -252,7 +288,7 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   commit_all();
   summary.seconds = total.ElapsedMs() / 1000.0;
   summary.fps = summary.seconds > 0 ? summary.frames / summary.seconds : 0;
-  summary.stage_ms = pipeline.stage_times();
+  summary.stage_ms.Merge(pipeline.stage_times());
   if (!summary.interrupted) summary.truncation_message = source->truncation_message();
   return summary;
 }

@@ -1,5 +1,7 @@
 // Runs the pipeline over a frame source: reads ahead on a second thread,
-// writes every finished frame to the outputs at once (flushed), draws the
+// gives each frame's detections track ids (tracking/tracker.h, unless
+// tracking.tracker = off), writes every finished frame to the outputs at
+// once (flushed), every finished track to the tracks file, draws the
 // annotated video, honours SIGINT/SIGTERM (finishes the frame, commits the
 // outputs) and reports progress and per-stage times.
 #pragma once
@@ -27,6 +29,8 @@ struct RunOutputs {
   std::string jsonl_path;           // JSON Lines ("" = none)
   std::string video_path;           // annotated video ("" = none)
   std::string homographies_path;    // estimated H_curr_from_prev per frame ("" = none)
+  std::string tracks_path;          // finished tracks, tracking/track_file.h ("" = none)
+  bool tracks_only = false;         // leave detections without track id out of the outputs
   std::string dump_motion_dir;      // Fig. 3 views of `dump_frames`
   std::string dump_stacks_dir;      // Fig. 1/5 views of stacks at `dump_frames`
   std::set<int> dump_frames;        // frames to dump (empty = every 50th)
@@ -47,6 +51,7 @@ struct PipelineRunSummary {
   long long stacked_patches = 0;
   long long patches = 0;
   long long unregistered_frames = 0;
+  long long tracks = 0;             // confirmed tracks (tracking.tracker != off)
   bool interrupted = false;
   std::string truncation_message;   // non-empty if the input ended early
   std::vector<FrameDetections> frames_out;

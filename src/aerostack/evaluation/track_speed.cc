@@ -1,0 +1,105 @@
+#include "aerostack/evaluation/track_speed.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/core.h>
+
+namespace aerostack {
+
+namespace {
+
+bool Usable(const std::map<int, Homography>& H, int frame) {
+  const auto it = H.find(frame);
+  return it != H.end() && IsFinite(it->second) && it->second != Homography::zeros();
+}
+
+}  // namespace
+
+TrackSpeedResult CompareTrackSpeeds(const EvaluationOptions& options, const GroundTruth& gt,
+                                    const std::vector<FrameDetections>& detections,
+                                    const std::vector<TrackSummary>& tracks,
+                                    const std::map<int, Homography>& H_curr_from_prev,
+                                    const TrackSpeedOptions& speed) {
+  const std::map<int, std::vector<GtObject>> gt_by_frame = gt.ByFrame();
+  // (track id, gt id) -> frames mapped together.
+  std::map<int, std::map<int, int>> votes;
+  const std::vector<GtObject> none;
+  for (const FrameDetections& fd : detections) {
+    std::vector<Box> boxes;
+    std::vector<int> ids;
+    for (const Detection& d : fd.detections) {
+      if (d.id < 0) continue;
+      boxes.push_back(d.box);
+      ids.push_back(d.id);
+    }
+    const auto g = gt_by_frame.find(fd.frame);
+    if (boxes.empty() || g == gt_by_frame.end()) continue;
+    const FrameMatch m = MatchFrame(options, fd.frame, g->second, boxes);
+    for (const MatchedPair& p : m.matches) ++votes[ids[p.det]][g->second[p.gt].id];
+  }
+  // gt id -> frame -> centre.
+  std::map<int, std::map<int, cv::Point2d>> centres;
+  for (const GtObject& o : gt.objects) centres[o.id][o.frame] = o.box.center();
+
+  TrackSpeedResult r;
+  double sum = 0;
+  for (const TrackSummary& t : tracks) {
+    if (t.duration_s < speed.min_duration_s) {
+      ++r.shorter;
+      continue;
+    }
+    const auto v = votes.find(t.id);
+    int gt_id = -1, best = 0;
+    if (v != votes.end()) {
+      for (const auto& [id, n] : v->second) {
+        if (n > best) {
+          best = n;
+          gt_id = id;
+        }
+      }
+    }
+    double path_px = 0;
+    int steps = 0;
+    if (gt_id >= 0) {
+      const std::map<int, cv::Point2d>& c = centres[gt_id];
+      auto a = c.lower_bound(t.first_frame);
+      for (auto b = a; a != c.end() && ++b != c.end() && b->first <= t.last_frame; a = b) {
+        cv::Point2d p = a->second;
+        bool ok = true;
+        for (int f = a->first + 1; f <= b->first && ok; ++f) {
+          ok = Usable(H_curr_from_prev, f);
+          if (ok) p = Apply(H_curr_from_prev.at(f), p);
+        }
+        if (!ok || !std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+        path_px += std::hypot(b->second.x - p.x, b->second.y - p.y);
+        steps += b->first - a->first;
+      }
+    }
+    if (steps == 0) {
+      ++r.unmatched;
+      continue;
+    }
+    TrackSpeedRow row;
+    row.track_id = t.id;
+    row.gt_id = gt_id;
+    row.duration_s = t.duration_s;
+    row.speed_kmh = t.mean_speed_kmh;
+    row.gt_speed_kmh = path_px * speed.gsd_m_per_px / (steps / speed.fps) * 3.6;
+    const double err = std::abs(row.speed_kmh - row.gt_speed_kmh);
+    sum += err;
+    r.max_abs_kmh = std::max(r.max_abs_kmh, err);
+    r.rows.push_back(row);
+  }
+  r.mae_kmh = r.rows.empty() ? 0.0 : sum / static_cast<double>(r.rows.size());
+  return r;
+}
+
+std::string FormatTrackSpeedLine(const TrackSpeedOptions& speed, const TrackSpeedResult& r) {
+  return fmt::format(
+      "track speed: {} tracks >= {:g} s against ground truth, MAE {:.2f} km/h (max {:.2f}); "
+      "{} shorter, {} without a gt object",
+      r.rows.size(), speed.min_duration_s, r.mae_kmh, r.max_abs_kmh, r.shorter, r.unmatched);
+}
+
+}  // namespace aerostack
