@@ -10,6 +10,7 @@ add_executable(aerostack
   experiment_command.cc
   simulate_command.cc
   stats_command.cc
+  track_command.cc
   train_detector_command.cc
 )
 target_link_libraries(aerostack PRIVATE

@@ -227,6 +227,15 @@ int RunEval(const EvalState& s) {
                           {"shorter", ts.shorter},
                           {"unmatched", ts.unmatched},
                           {"min_duration_s", s.min_track_s}};
+      nlohmann::json rows = nlohmann::json::array();
+      for (const TrackSpeedRow& row : ts.rows) {
+        rows.push_back({{"track_id", row.track_id},
+                        {"gt_id", row.gt_id},
+                        {"duration_s", row.duration_s},
+                        {"speed_kmh", row.speed_kmh},
+                        {"gt_speed_kmh", row.gt_speed_kmh}});
+      }
+      j["track_speed"]["rows"] = std::move(rows);
     }
     json_columns.push_back(std::move(j));
   }

@@ -57,6 +57,10 @@ std::vector<FrameDetections> ReadJsonLines(const std::string& path, bool one_bas
       if (d.box.w < 0 || d.box.h < 0) throw Error(where + ": negative box size");
       if (o.contains("score") && o["score"].is_number()) d.score = o["score"].get<double>();
       if (o.contains("id") && o["id"].is_number_integer()) d.id = o["id"].get<int>();
+      if (o.contains("stack_id") && o["stack_id"].is_number_integer()) {
+        d.stack_id = o["stack_id"].get<int>();
+      }
+      if (o.contains("source") && o["source"].is_string()) d.source = o["source"].get<std::string>();
       dets.push_back(d);
     }
   }

@@ -3,7 +3,8 @@
 // "frame,x,y,w,h" ground-truth form, so a GT file can be scored against
 // itself) or JSON Lines
 // (".jsonl": one {"frame":N,"detections":[{"x":..,"y":..,"w":..,"h":..}]}
-// object per line; "id" is the track id, -1 without). The format is chosen by the file extension.
+// object per line; "id" is the track id, -1 without; "stack_id" and "source"
+// are kept). The format is chosen by the file extension.
 #pragma once
 
 #include <string>

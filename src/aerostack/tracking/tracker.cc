@@ -52,6 +52,10 @@ void TrackingOptions::DescribeFields(OptionSet* set) {
   set->Add("min_iou", &min_iou,
            "pairs overlapping at least this IoU are allowed outside the gate (aerostack)",
            Range{0.0, 1.0});
+  set->Add("birth_overlap", &birth_overlap,
+           "an unassigned detection covering this fraction of the smaller of its and a confirmed "
+           "track's box starts no track (aerostack; 1 = off)",
+           Range{0.0, 1.0});
   set->Add("stack_bonus", &stack_bonus,
            "assignment weight added for a detection from the stack the track last took",
            Range{0.0, 10.0});
@@ -143,34 +147,39 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
 
   const int rows = static_cast<int>(tracks_.size());
   const int cols = static_cast<int>(detections->size());
-  weights_.assign(static_cast<size_t>(rows) * cols, 0.0);
-  allowed_.assign(static_cast<size_t>(rows) * cols, 0);
-  for (int r = 0; r < rows; ++r) {
-    const Track& t = tracks_[r];
-    const Box pred = PredictedBox(t);
-    for (int c = 0; c < cols; ++c) {
-      const Detection& d = (*detections)[c];
-      const double iou = IoU(pred, d.box);
-      const size_t k = static_cast<size_t>(r) * cols + c;
-      if (sort) {
-        allowed_[k] = iou >= options_.sort_min_iou && iou > 0;
-        weights_[k] = iou;
-        continue;
-      }
-      const double d2 = t.filter.Mahalanobis2(d.box.center());
-      const bool same_stack = d.stack_id >= 0 && d.stack_id == t.last_stack_id;
-      allowed_[k] = d2 <= options_.gate_chi2 || (iou >= options_.min_iou && iou > 0) ||
-                    (same_stack && d2 <= 4 * options_.gate_chi2);
-      weights_[k] = iou + std::exp(-0.5 * d2) + (same_stack ? options_.stack_bonus : 0.0);
-    }
-  }
-  const std::vector<AssignmentPair> pairs = MaxWeightAssignment(weights_, allowed_, rows, cols);
-
   std::vector<int> track_of_det(cols, -1);
   std::vector<char> matched(rows, 0);
-  for (const AssignmentPair& p : pairs) {
-    track_of_det[p.col] = p.row;
-    matched[p.row] = 1;
+  // aerostack: confirmed tracks choose first, tentative ones take what is
+  // left (a new track's wide gate must not steal a confirmed track's
+  // detection); sort: one assignment over all tracks, as published.
+  for (int pass = 0; pass < (sort ? 1 : 2); ++pass) {
+    weights_.assign(static_cast<size_t>(rows) * cols, 0.0);
+    allowed_.assign(static_cast<size_t>(rows) * cols, 0);
+    for (int r = 0; r < rows; ++r) {
+      const Track& t = tracks_[r];
+      if (!sort && (t.id >= 0) != (pass == 0)) continue;
+      const Box pred = PredictedBox(t);
+      for (int c = 0; c < cols; ++c) {
+        if (track_of_det[c] >= 0) continue;
+        const Detection& d = (*detections)[c];
+        const double iou = IoU(pred, d.box);
+        const size_t k = static_cast<size_t>(r) * cols + c;
+        if (sort) {
+          allowed_[k] = iou >= options_.sort_min_iou && iou > 0;
+          weights_[k] = iou;
+          continue;
+        }
+        const double d2 = t.filter.Mahalanobis2(d.box.center());
+        const bool same_stack = d.stack_id >= 0 && d.stack_id == t.last_stack_id;
+        allowed_[k] = d2 <= options_.gate_chi2 || (iou >= options_.min_iou && iou > 0) ||
+                      (same_stack && d2 <= 4 * options_.gate_chi2);
+        weights_[k] = iou + std::exp(-0.5 * d2) + (same_stack ? options_.stack_bonus : 0.0);
+      }
+    }
+    for (const AssignmentPair& p : MaxWeightAssignment(weights_, allowed_, rows, cols)) {
+      track_of_det[p.col] = p.row;
+      matched[p.row] = 1;
+    }
   }
   const double speed_scale = gsd_m_per_px_ * kMpsToKmh;  // px/s -> km/h
   const auto apply = [&](Track& t, Detection& d, bool first) {
@@ -239,9 +248,19 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
 
   const double accel_px = options_.accel_sigma_mps2 / gsd_m_per_px_;
   const double speed0_px = options_.initial_speed_sigma_kmh / speed_scale;
+  const size_t existing = tracks_.size();
   for (int c = 0; c < cols; ++c) {
     if (track_of_det[c] >= 0) continue;
     Detection& d = (*detections)[c];
+    // A second box on a confirmed track's vehicle starts no track.
+    bool covered = false;
+    for (size_t i = 0; i < existing && !covered && !sort && options_.birth_overlap < 1; ++i) {
+      if (tracks_[i].id < 0) continue;
+      const Box b = PredictedBox(tracks_[i]);
+      const double smaller = std::min(b.area(), d.box.area());
+      covered = smaller > 0 && IntersectionArea(b, d.box) / smaller >= options_.birth_overlap;
+    }
+    if (covered) continue;
     Track t{ConstantVelocityFilter(d.box.center(), accel_px, options_.position_sigma_px,
                                    speed0_px)};
     t.first_frame = frame.frame;

@@ -8,19 +8,21 @@
 //    H_curr_from_prev and predicted by t - t_prev; an unregistered frame (a
 //    cut, no trustworthy camera motion) ends every track. Tracks and
 //    detections are assigned by the maximum-weight one-to-one assignment
-//    (util/hungarian.h) of
+//    (util/hungarian.h), confirmed tracks first, then tentative ones with
+//    the detections left, of
 //        w = IoU(predicted box, detection) + exp(-d^2 / 2)
 //            + stack_bonus  (detection from the stack the track last took)
 //    over pairs with d^2 <= gate_chi2, or IoU >= min_iou, or the same stack
 //    and d^2 <= 4 gate_chi2, d^2 the Mahalanobis distance of the detection's
 //    centre from the prediction. A stack follows one master vector, so its
 //    id is an identity cue: a detection from a stack may also confirm a new
-//    track at once (stack_confirms).
+//    track at once (stack_confirms, off by default).
 //  * sort: the SORT baseline (Bewley et al., ICIP 2016): IoU-only
 //    assignment (IoU >= sort_min_iou) with a constant-velocity Kalman filter
 //    in image coordinates, no camera compensation, tracks dropped after
 //    sort_max_age frames without a detection.
-// Both: an unmatched detection starts a tentative track, confirmed after
+// Both: an unmatched detection starts a tentative track (aerostack: unless
+// it lies mostly inside a confirmed track's box, birth_overlap), confirmed after
 // confirm_hits matched frames (SORT's min_hits); a tentative track that
 // misses a frame is dropped; a confirmed track coasts on its prediction up
 // to max_coast_s (aerostack) without detection, then ends. Track ids count
@@ -55,26 +57,34 @@ struct TrackingOptions {
   // Matched frames before a track is confirmed and gets an id (SORT's
   // min_hits = 3).
   int confirm_hits = 3;
-  // A detection from a stack confirms its new track at once: a stack exists
-  // only for a master vector followed over several frames [GUESS].
-  bool stack_confirms = true;
+  // A detection from a stack confirms its new track at once (a stack exists
+  // only for a master vector followed over several frames). Off by default
+  // [GUESS, README: tracking -- simulated urban / overtake seed 9, 150
+  // frames: IDF1 slightly higher without].
+  bool stack_confirms = false;
   // How long a confirmed track coasts without detection before it ends, s
   // [GUESS: 0.6 s, a vehicle under a tree or a few missed detections].
   double max_coast_s = 0.6;
   // Gate on the squared Mahalanobis distance of a detection's centre
-  // (chi-square, 2 dof: 13.8 = 99.9 %).
-  double gate_chi2 = 13.8;
+  // [GUESS: 30, wider than chi-square 2 dof 99.9 % = 13.8, because the
+  // detector's boxes of one vehicle jump between scales; README: tracking].
+  double gate_chi2 = 30.0;
   // Pairs overlapping at least this much are allowed outside the gate
   // [GUESS: SORT's IoU_min].
   double min_iou = 0.3;
+  // An unassigned detection whose intersection with a confirmed track's box
+  // covers at least this fraction of the smaller box starts no track: a
+  // second box on one vehicle (another scale, a part) [GUESS]. 1 = off.
+  double birth_overlap = 0.5;
   // Weight added when the detection comes from the stack the track last
   // took [GUESS].
   double stack_bonus = 0.5;
   // Process noise: vehicle acceleration, m/s^2 [GUESS: brisk urban
   // driving].
   double accel_sigma_mps2 = 3.0;
-  // Detection centre noise, px [GUESS].
-  double position_sigma_px = 2.0;
+  // Detection centre noise, px [GUESS: the detector's boxes of one vehicle
+  // jump by a few px between scales].
+  double position_sigma_px = 3.0;
   // Velocity spread of a new track, km/h [GUESS: urban speeds].
   double initial_speed_sigma_kmh = 50.0;
   // Weight of a new detection's width and height in the track's box

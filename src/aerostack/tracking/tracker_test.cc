@@ -183,6 +183,7 @@ TEST(Tracker, HeadingAndImageVelocity) {
 // Births wait for confirm_hits; a detection from a stack confirms at once.
 TEST(Tracker, ConfirmationAndStackSeed) {
   TrackingOptions options;
+  options.stack_confirms = true;
   Tracker tracker(options, kGsd, kFps);
   std::vector<TrackSummary> finished;
   for (int f = 0; f < 3; ++f) {

@@ -1,0 +1,94 @@
+// `aerostack track --det dets.jsonl --homographies H.txt --out tracked.csv`:
+// tracks saved detections again (tracking/tracker.h), e.g. with another
+// tracker or other tracking options, without running detection. Input: the
+// JSON Lines of `detect --json` (boxes, stack ids) and the camera motion of
+// `detect --write-homographies` (zero lines = unregistered frames); frame
+// times are frame / --fps. Writes the MOT CSV with track ids, and with
+// --tracks the finished tracks.
+#include <cstdio>
+#include <map>
+
+#include "aerostack/cli/command_registry.h"
+#include "aerostack/cli/pipeline_flags.h"
+#include "aerostack/evaluation/detection_files.h"
+#include "aerostack/io/homography_io.h"
+#include "aerostack/tracking/track_file.h"
+#include "aerostack/util/error.h"
+#include "aerostack/util/timer.h"
+
+namespace aerostack::cli {
+namespace {
+
+struct TrackFlags {
+  std::string det, homographies, out, tracks;
+  bool tracks_only = false, one_based = false;
+  PipelineFlags pipeline;
+};
+
+CommandRun SetUp(CLI::App* sub) {
+  auto f = std::make_shared<TrackFlags>();
+  sub->add_option("--det", f->det, "detections as JSON Lines (detect --json)")->required();
+  sub->add_option("--homographies", f->homographies,
+                  "camera motion per frame (detect --write-homographies)")
+      ->required();
+  sub->add_option("--out", f->out, "tracked detections as MOT CSV")->required();
+  sub->add_option("--tracks", f->tracks, "finished tracks as CSV (see detect --tracks)");
+  sub->add_flag("--tracks-only", f->tracks_only, "write only detections with a track id");
+  sub->add_flag("--one-based", f->one_based, "the detections use 1-based frames; so does --out");
+  AddPipelineFlags(sub, &f->pipeline);
+  return [f] {
+    AllOptions options;
+    ApplyPipelineFlags(f->pipeline, &options);
+    const TrackingOptions& tracking = options.pipeline.tracking;
+    if (tracking.tracker == TrackerKind::kOff) throw Error("--tracker off: nothing to do");
+    std::vector<FrameDetections> frames = ReadDetectionsFile(f->det, f->one_based);
+    const std::map<int, Homography> H = ReadHomographies(f->homographies);
+    const double fps = options.pipeline.pipeline.fps;
+    auto writer = MakeMotCsvWriter(f->out, f->one_based);
+    std::unique_ptr<TrackFileWriter> track_file;
+    if (!f->tracks.empty()) track_file = std::make_unique<TrackFileWriter>(f->tracks);
+    Tracker tracker(tracking, options.pipeline.pipeline.gsd_m_per_px, fps);
+    std::vector<TrackSummary> finished;
+    long long tracks = 0;
+    CpuStopwatch watch;
+    const int last = frames.empty() ? -1 : frames.back().frame;
+    size_t next = 0;
+    std::vector<Detection> empty;
+    for (int frame = 0; frame <= last; ++frame) {
+      std::vector<Detection>* dets = &empty;
+      empty.clear();
+      if (next < frames.size() && frames[next].frame == frame) dets = &frames[next++].detections;
+      TrackerFrame tf{frame, frame / fps, false, Homography::eye()};
+      if (const auto it = H.find(frame); it != H.end() && frame > 0) {
+        tf.registered = IsFinite(it->second) && it->second != Homography::zeros();
+        if (tf.registered) tf.H_curr_from_prev = it->second;
+      }
+      finished.clear();
+      tracker.Update(tf, dets, &finished);
+      if (f->tracks_only) std::erase_if(*dets, [](const Detection& d) { return d.id < 0; });
+      writer->WriteFrame(frame, *dets);
+      tracks += static_cast<long long>(finished.size());
+      if (track_file) track_file->Write(finished);
+    }
+    finished.clear();
+    tracker.Finish(&finished);
+    tracks += static_cast<long long>(finished.size());
+    if (track_file) {
+      track_file->Write(finished);
+      track_file->Commit();
+    }
+    writer->Commit();
+    std::printf("tracked %d frames (%s): %lld confirmed tracks, %.3f ms/frame\n", last + 1,
+                std::string(ToString(tracking.tracker)).c_str(), tracks,
+                last >= 0 ? watch.ElapsedMs() / (last + 1) : 0.0);
+    std::printf("wrote %s\n", f->out.c_str());
+    if (!f->tracks.empty()) std::printf("wrote %s\n", f->tracks.c_str());
+    return 0;
+  };
+}
+
+const CommandRegistrar kRegistrar{"track", "Track saved detections (ids, speeds, tracks file)",
+                                  SetUp};
+
+}  // namespace
+}  // namespace aerostack::cli
