@@ -152,7 +152,8 @@ int RunEval(const EvalState& s) {
   std::vector<std::string> speed_lines;
   std::vector<std::pair<std::string, TrackingResult>> tracking_columns;
   std::vector<std::string> track_speed_lines;
-  bool gt_checked = false;
+  bool gt_checked = s.tracking;
+  if (s.tracking) CheckTrackingGroundTruth(gt, s.gt);
   const bool gt_has_ids = std::all_of(gt.objects.begin(), gt.objects.end(), [](const GtObject& o) {
     return o.has_id && (o.id >= 0 || !o.consider);
   });

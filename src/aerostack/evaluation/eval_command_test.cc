@@ -255,6 +255,51 @@ TEST(EvalCommandTest, ErrorsAreOneLineAndNonZero) {
   EXPECT_NE(iou.err.find("iou_threshold"), std::string::npos) << iou.err;
 }
 
+// The ground truth as a tracker output, with car 2 taking a new id from
+// frame 3 on: one ID switch; IDF1 = 2 IDTP / (12 + 12), IDTP = 6 + 3.
+TEST(EvalCommandTest, TrackingMetricsWhenBothFilesCarryIds) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const std::string det = dir + "/tracked.csv";
+  {
+    std::ofstream out(det);
+    for (int f = 0; f < 6; ++f) {
+      out << f << ",1," << 10 + f << ",10,10,20,1,-1,-1,-1\n";
+      out << f << "," << (f < 3 ? 2 : 7) << ",60," << 30 + f << ",10,20,1,-1,-1,-1\n";
+    }
+  }
+  const RunResult r =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --json " + dir + "/r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("IDF1"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir + "/r.json"))["tracking"];
+  EXPECT_EQ(j["id_switches"], 1);
+  EXPECT_DOUBLE_EQ(j["idf1"].get<double>(), 18.0 / 24.0);
+  EXPECT_DOUBLE_EQ(j["mota"].get<double>(), 1.0 - 1.0 / 12.0);
+}
+
+TEST(EvalCommandTest, TrackingNeedsGroundTruthWithUniqueIds) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const std::string simple = dir + "/simple.txt";
+  std::ofstream(simple) << "0,10,10,10,20\n1,11,10,10,20\n";
+  const RunResult no_ids =
+      RunAerostack(dir, "eval --tracking --gt " + simple + " --det " + gt);
+  EXPECT_EQ(no_ids.exit_code, 1);
+  EXPECT_NE(no_ids.err.find("simple.txt:1: ground-truth box without an object id"),
+            std::string::npos)
+      << no_ids.err;
+  EXPECT_EQ(std::count(no_ids.err.begin(), no_ids.err.end(), '\n'), 1) << no_ids.err;
+
+  const std::string dup = dir + "/dup.txt";
+  std::ofstream(dup) << "0,1,10,10,10,20\n0,2,40,10,10,20\n0,1,80,10,10,20\n";
+  const RunResult twice = RunAerostack(dir, "eval --gt " + dup + " --det " + gt);
+  EXPECT_EQ(twice.exit_code, 1);
+  EXPECT_NE(twice.err.find("dup.txt:3: id 1 appears twice in frame 0 (also on line 1)"),
+            std::string::npos)
+      << twice.err;
+}
+
 TEST(StatsCommandTest, CountsObjectsAndBoxesByKind) {
   const std::string dir = testing::MakeTempDir();
   const std::string gt = WriteGroundTruth(dir);
