@@ -11,6 +11,7 @@ add_executable(aerostack
   experiment_command.cc
   simulate_command.cc
   stats_command.cc
+  track_command.cc
   train_detector_command.cc
   command_registry.h
   option_sets.h

@@ -8,7 +8,10 @@
 // score threshold varies (evaluation/score_sweep.h), and --sweep-blocks N a
 // two-fold check of the threshold chosen for --target-recall.
 // --merged-by-speed EDGES bins the merged detections by the relative speed
-// of the vehicles they hold (evaluation/merge_speed.h).
+// of the vehicles they hold (evaluation/merge_speed.h). Tracking metrics
+// (evaluation/tracking_metrics.h) follow when the detections carry track ids
+// and the ground truth has object ids (--tracking requires them); --tracks
+// FILE with --homographies compares track speeds (evaluation/track_speed.h).
 #include <fmt/core.h>
 
 #include <cstdio>
@@ -21,6 +24,7 @@
 
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/evaluation/eval_report.h"
+#include "aerostack/evaluation/track_speed.h"
 #include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/score_sweep.h"
@@ -56,6 +60,10 @@ struct EvalState {
   // Merged detections binned by relative speed (merge_speed.h).
   std::string merged_by_speed;
   int merged_speed_window = 10;
+  // Tracking metrics and track speeds.
+  bool tracking = false;
+  std::vector<std::string> tracks;  // one --tracks file per --det file
+  double min_track_s = TrackSpeedOptions{}.min_duration_s;
 };
 
 std::vector<std::string> ColumnNames(const EvalState& s) {
@@ -92,9 +100,19 @@ int RunEval(const EvalState& s) {
   read.dnc_classes = ParseClassList(s.dnc_classes, "--dnc-class");
   if (!s.json.empty()) CheckWritableOutputPath(s.json);
 
-  if (s.moving_kmh.has_value() != !s.homographies.empty()) {
+  if (s.moving_kmh.has_value() && s.homographies.empty()) {
     throw Error(
         "--moving-kmh and --homographies go together (the camera motion gives the ground speed)");
+  }
+  if (!s.tracks.empty() && s.tracks.size() != s.det.size()) {
+    throw Error(fmt::format("--tracks given {} times for {} --det files", s.tracks.size(),
+                            s.det.size()));
+  }
+  if (!s.homographies.empty() && !s.moving_kmh && s.tracks.empty()) {
+    throw Error("--homographies is for --moving-kmh or --tracks");
+  }
+  if (!s.tracks.empty() && s.homographies.empty()) {
+    throw Error("--tracks needs --homographies (the camera motion gives the ground truth's speed)");
   }
   GroundTruth gt = ReadGroundTruth(s.gt, read);
   if (gt.objects.empty()) LogWarning("{}: ground truth holds no boxes", s.gt);
@@ -130,6 +148,10 @@ int RunEval(const EvalState& s) {
   request.thresholds = std::move(thresholds);
   request.sweep_blocks = s.sweep_blocks;
   request.target_recall = s.target_recall;
+  request.tracking = s.tracking;
+  request.track_paths = s.tracks;
+  if (!s.tracks.empty()) request.track_homographies = ReadHomographies(s.homographies);
+  request.track_speed = {s.moving.gsd_m_per_px, s.moving.fps, s.min_track_s};
   const EvalReport report = BuildEvalReport(options, gt, request);
   std::fputs(report.text.c_str(), stdout);
   if (!s.json.empty()) WriteFileAtomically(s.json, report.json.dump(2) + "\n");
@@ -160,12 +182,22 @@ CommandRun SetUp(CLI::App* sub) {
                   "score only boxes whose ground speed is at least this (slower ones become "
                   "do-not-care); needs --homographies");
   sub->add_option("--homographies", s->homographies,
-                  "camera motion for --moving-kmh: 'frame h11 .. h33' per frame, as written by "
-                  "`detect --write-homographies` or `simulate`");
-  sub->add_option("--gsd", s->moving.gsd_m_per_px,
-                  "ground sampling distance for --moving-kmh, m/px")
+                  "camera motion for --moving-kmh and --tracks: 'frame h11 .. h33' per frame, as "
+                  "written by `detect --write-homographies` or `simulate`");
+  sub->add_flag("--tracking", s->tracking,
+                "require tracking metrics (ground truth with ids); without it they are computed "
+                "when both files carry ids");
+  sub->add_option("--tracks", s->tracks,
+                  "finished tracks file per --det (from `detect --tracks`): compares track "
+                  "speeds with the ground truth's; needs --homographies");
+  sub->add_option("--min-track-s", s->min_track_s,
+                  "with --tracks: compare tracks at least this long, s")
       ->capture_default_str();
-  sub->add_option("--fps", s->moving.fps, "frame rate for --moving-kmh")->capture_default_str();
+  sub->add_option("--gsd", s->moving.gsd_m_per_px,
+                  "ground sampling distance for --moving-kmh and --tracks, m/px")
+      ->capture_default_str();
+  sub->add_option("--fps", s->moving.fps, "frame rate for --moving-kmh and --tracks")
+      ->capture_default_str();
   sub->add_option("--moving-window", s->moving.window_frames,
                   "frames over which --moving-kmh measures the speed")
       ->capture_default_str();

@@ -2,11 +2,15 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
+
 #include "aerostack/evaluation/detection_files.h"
 #include "aerostack/evaluation/merge_speed.h"
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/score_sweep.h"
 #include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/evaluation/tracking_metrics.h"
+#include "aerostack/tracking/track_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/logging.h"
 
@@ -20,6 +24,13 @@ EvalReport BuildEvalReport(const EvaluationOptions& options, const GroundTruth& 
   nlohmann::json json_columns = nlohmann::json::array();
   const bool by_speed = !request.speed_edges.empty();
   std::vector<std::string> speed_lines;
+  std::vector<std::pair<std::string, TrackingResult>> tracking_columns;
+  std::vector<std::string> track_speed_lines;
+  bool gt_checked = request.tracking;
+  if (request.tracking) CheckTrackingGroundTruth(gt, request.gt_path);
+  const bool gt_has_ids = std::all_of(gt.objects.begin(), gt.objects.end(), [](const GtObject& o) {
+    return o.has_id && (o.id >= 0 || !o.consider);
+  });
   for (size_t i = 0; i < request.det_paths.size(); ++i) {
     const std::string& path = request.det_paths[i];
     const std::string& name = request.names[i];
@@ -49,10 +60,64 @@ EvalReport BuildEvalReport(const EvaluationOptions& options, const GroundTruth& 
                               {"window_frames", request.merged_speed_window}};
       speed_lines.push_back(name + ": " + FormatMergeSpeedBins(bins, request.merged_speed_window));
     }
+    const bool has_tracks = std::any_of(detections.begin(), detections.end(), [](const auto& fd) {
+      return std::any_of(fd.detections.begin(), fd.detections.end(),
+                         [](const Detection& d) { return d.id >= 0; });
+    });
+    if (request.tracking || (has_tracks && gt_has_ids)) {
+      if (!gt_checked) CheckTrackingGroundTruth(gt, request.gt_path);
+      gt_checked = true;
+      const TrackingResult t = EvaluateTracking(options, gt, detections, path);
+      tracking_columns.push_back({name, t});
+      j["tracking"] = {{"mota", t.mota},
+                       {"motp", t.motp},
+                       {"idf1", t.idf1},
+                       {"idp", t.idp},
+                       {"idr", t.idr},
+                       {"hota", t.hota},
+                       {"deta", t.deta},
+                       {"assa", t.assa},
+                       {"loca", t.loca},
+                       {"id_switches", t.id_switches},
+                       {"id_switches_per_100_gt_tracks",
+                        t.gt_tracks > 0 ? 100.0 * t.id_switches / t.gt_tracks : 0.0},
+                       {"fragmentations", t.fragmentations},
+                       {"mostly_tracked", t.mostly_tracked},
+                       {"partially_tracked", t.partially_tracked},
+                       {"mostly_lost", t.mostly_lost},
+                       {"gt_tracks", t.gt_tracks},
+                       {"predicted_tracks", t.predicted_tracks},
+                       {"untracked_detections", t.untracked},
+                       {"hota_alpha", t.hota_alpha}};
+    }
+    if (!request.track_paths.empty()) {
+      const TrackSpeedOptions& speed = request.track_speed;
+      const TrackSpeedResult ts = CompareTrackSpeeds(options, gt, detections,
+                                                     ReadTrackFile(request.track_paths[i]),
+                                                     request.track_homographies, speed);
+      track_speed_lines.push_back(name + ": " + FormatTrackSpeedLine(speed, ts));
+      j["track_speed"] = {{"tracks", ts.rows.size()},
+                          {"mae_kmh", ts.mae_kmh},
+                          {"max_abs_kmh", ts.max_abs_kmh},
+                          {"shorter", ts.shorter},
+                          {"unmatched", ts.unmatched},
+                          {"min_duration_s", request.track_speed.min_duration_s}};
+      nlohmann::json rows = nlohmann::json::array();
+      for (const TrackSpeedRow& row : ts.rows) {
+        rows.push_back({{"track_id", row.track_id},
+                        {"gt_id", row.gt_id},
+                        {"duration_s", row.duration_s},
+                        {"speed_kmh", row.speed_kmh},
+                        {"gt_speed_kmh", row.gt_speed_kmh}});
+      }
+      j["track_speed"]["rows"] = std::move(rows);
+    }
     json_columns.push_back(std::move(j));
   }
   report.text = FormatResultTable(columns);
   for (const std::string& line : speed_lines) report.text += line + "\n";
+  if (!tracking_columns.empty()) report.text += "\n" + FormatTrackingTable(tracking_columns);
+  for (const std::string& line : track_speed_lines) report.text += line + "\n";
   if (!request.thresholds.empty()) {
     const std::vector<FrameDetections> det =
         ReadDetectionsFile(request.det_paths[0], request.one_based);

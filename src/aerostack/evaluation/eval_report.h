@@ -1,6 +1,7 @@
 // The report of `aerostack eval`: one Table-2-style column per detection file
 // scored against one ground truth (report.h), optionally the merged
-// detections binned by relative speed (merge_speed.h) and a score-threshold
+// detections binned by relative speed (merge_speed.h), tracking metrics
+// (tracking_metrics.h), track speeds (track_speed.h) and a score-threshold
 // sweep of the first file with its two-fold check (score_sweep.h); as text
 // and as the JSON that `eval --json` writes.
 #pragma once
@@ -9,7 +10,11 @@
 #include <string>
 #include <vector>
 
+#include <map>
+
 #include "aerostack/evaluation/metrics.h"
+#include "aerostack/evaluation/track_speed.h"
+#include "aerostack/geometry/homography.h"
 #include "aerostack/io/ground_truth.h"
 
 namespace aerostack {
@@ -30,6 +35,14 @@ struct EvalReportRequest {
   std::vector<double> thresholds;
   int sweep_blocks = 0;
   double target_recall = 0.95;
+  // Tracking metrics (tracking_metrics.h): required (an error names the
+  // ground truth when it lacks ids), else computed when both files carry ids.
+  bool tracking = false;
+  // Finished-track files, parallel to det_paths (empty = off), compared with
+  // the ground truth's speeds through these homographies (track_speed.h).
+  std::vector<std::string> track_paths;
+  std::map<int, Homography> track_homographies;
+  TrackSpeedOptions track_speed;
 };
 
 struct EvalReport {

@@ -92,7 +92,7 @@ EvaluationResult RunSimulated(const SimulationOptions& sim, double working_gsd,
     pipeline.Process(f.image, &result);
     detections.push_back({result.frame, result.detections});
   }
-  *working_size = pipeline.working_frame().size();
+  *working_size = result.working_frame.size();
   return EvaluateSequence(EvaluationOptions{}, gt, detections).result;
 }
 
