@@ -14,8 +14,16 @@ option(AEROSTACK_BUILD_TESTS "Build the unit tests" ON)
 option(AEROSTACK_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(AEROSTACK_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(AEROSTACK_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(AEROSTACK_PYTHON "Build the Python module aerostack (needs pybind11 and numpy)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(AEROSTACK_PYTHON)
+  # The static libraries also link into the Python extension, a shared
+  # object. -fno-semantic-interposition keeps the inlining a non-PIC build
+  # gets (no exported symbol is meant to be interposed).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 if(AEROSTACK_NATIVE)
   add_compile_options(-march=native)
 else()
@@ -67,6 +75,13 @@ add_subdirectory(src/aerostack/cli)
 if(AEROSTACK_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+# Install rules, the CMake package (find_package(aerostack)) and the tests
+# that build examples/cpp against an installed tree.
+include(cmake/AerostackInstall.cmake)
+if(AEROSTACK_PYTHON)
+  add_subdirectory(python)
+endif()
 if(AEROSTACK_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+aerostack_add_install_test()

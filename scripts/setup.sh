@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev libtbb-dev libeigen3-dev
   ffmpeg gnuplot-nox clang
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv
 )
 
 missing=()

@@ -2,19 +2,18 @@
 
 #include <fmt/core.h>
 
+#include <dlfcn.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
-
-#ifndef AEROSTACK_SOURCE_DIR
-#define AEROSTACK_SOURCE_DIR "."
-#endif
 
 namespace aerostack {
 
@@ -256,7 +255,48 @@ DetectorModel LoadDetectorModel(const std::string& path) {
 }
 
 std::string DefaultDetectorModelPath() {
-  return std::string(AEROSTACK_SOURCE_DIR) + "/models/vehicle_detector.model";
+  namespace fs = std::filesystem;
+  const char* file = "vehicle_detector.model";
+  if (const char* dir = std::getenv(kDataDirEnv); dir != nullptr && *dir != '\0') {
+    const fs::path path = fs::path(dir) / file;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      throw Error(fmt::format("{}: detector model not found (from {}={})", path.string(),
+                              kDataDirEnv, dir));
+    }
+    return path.string();
+  }
+  // The binary that holds this code: the executable, or a shared object such
+  // as the Python extension; then the executable itself.
+  std::vector<fs::path> binaries;
+  std::error_code ec;
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&DefaultDetectorModelPath), &info) != 0 &&
+      info.dli_fname != nullptr && *info.dli_fname != '\0') {
+    const fs::path p = fs::weakly_canonical(fs::absolute(info.dli_fname, ec), ec);
+    if (!ec) binaries.push_back(p);
+  }
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) binaries.push_back(exe);
+  std::vector<std::string> looked;
+  for (const fs::path& binary : binaries) {
+    fs::path dir = binary.parent_path();
+    for (int up = 0; up <= kDataDirSearchDepth && !dir.empty(); ++up) {
+      const fs::path candidate = dir / "share" / "aerostack" / file;
+      if (fs::is_regular_file(candidate, ec)) return candidate.string();
+      if (up == kDataDirSearchDepth || dir == dir.parent_path()) {
+        looked.push_back(dir.string());
+        break;
+      }
+      dir = dir.parent_path();
+    }
+  }
+  std::string where;
+  for (const auto& l : looked) where += (where.empty() ? "" : ", ") + l;
+  throw Error(fmt::format(
+      "detector model {} not found: no share/aerostack/ in the {} folders above {} (set {} to "
+      "the folder that holds it, or detector.model_path)",
+      file, kDataDirSearchDepth, where.empty() ? "the binary" : where, kDataDirEnv));
 }
 
 }  // namespace aerostack

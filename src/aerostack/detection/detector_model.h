@@ -52,8 +52,21 @@ DetectorModel ParseDetectorModel(std::string_view text, const std::string& name)
 void SaveDetectorModel(const DetectorModel& model, const std::string& path);  // atomic
 DetectorModel LoadDetectorModel(const std::string& path);
 
-// <source dir>/models/vehicle_detector.model: the model shipped with the
-// repository (trained on the real drone images; see models/README.md).
+// Environment variable naming the folder that holds the shipped model; it
+// takes precedence over the search below.
+inline constexpr const char* kDataDirEnv = "AEROSTACK_DATA_DIR";
+// How many folders above the binary the search goes: enough for
+// PREFIX/lib/python3/dist-packages/aerostack/ and the build tree's tests.
+inline constexpr int kDataDirSearchDepth = 4;
+
+// The model shipped with aerostack (trained on the real drone images; see
+// models/README.md): $AEROSTACK_DATA_DIR/vehicle_detector.model if the
+// variable is set, else share/aerostack/vehicle_detector.model in the
+// folder of the binary that holds this code (the executable, or the Python
+// extension) or one of the kDataDirSearchDepth folders above it. An
+// installed tree has it at PREFIX/share/aerostack; the build tree gets a copy
+// at build/share/aerostack at configure time. Throws aerostack::Error naming
+// where it looked when the model is not found.
 std::string DefaultDetectorModelPath();
 
 }  // namespace aerostack

@@ -28,7 +28,7 @@ class OptionSet;
 
 struct DetectorOptions {
   static constexpr const char* kSection = "detector";
-  // Model file; empty = the model shipped in <repo>/models (DefaultDetectorModelPath()).
+  // Model file; empty = the shipped model (DefaultDetectorModelPath()).
   std::string model_path;
   // Score threshold on H; used when use_model_threshold is false. The
   // shipped model's stored threshold (0, chosen on held-out real drone
