@@ -17,14 +17,22 @@
 # own (aerostack::pipeline, aerostack::io, ...).
 #
 # The model is looked up at run time relative to the binary that holds the
-# code (DefaultDetectorModelPath() in detection/detector_model.h), so the
-# build tree gets the same share/aerostack layout as an installed tree.
+# code, then in the configured prefix (DefaultDetectorModelPath() in
+# detection/detector_model.h), so the build tree gets the same
+# share/aerostack layout as an installed tree. Programs built against a tree
+# installed elsewhere (--prefix, or moved) set AEROSTACK_DATA_DIR (the CMake
+# package sets the CMake variable AEROSTACK_DATA_DIR to it).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(AEROSTACK_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/aerostack)
 set(AEROSTACK_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/aerostack)
 
+# Last place DefaultDetectorModelPath() looks: where `cmake --install`
+# without --prefix puts the model (for programs linked against the package).
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/aerostack/detection/detector_model.cc
+             DIRECTORY ${PROJECT_SOURCE_DIR}/src/aerostack/detection APPEND PROPERTY
+             COMPILE_DEFINITIONS AEROSTACK_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/aerostack")
 configure_file(${PROJECT_SOURCE_DIR}/models/vehicle_detector.model
                ${PROJECT_BINARY_DIR}/${AEROSTACK_INSTALL_DATADIR}/vehicle_detector.model COPYONLY)
 

@@ -42,7 +42,8 @@ echo "installed command: same CSV as the build tree's ($(wc -l < built.csv) dete
 
 mkdir elsewhere
 mv "$P/share/aerostack/vehicle_detector.model" elsewhere/
-if "$P/bin/aerostack" detect clip.avi --method detector --no-progress > /dev/null 2> err.txt; then
+if "$P/bin/aerostack" detect clip.avi --method detector --out missing.csv --no-progress \
+    > /dev/null 2> err.txt; then
   fail "the installed command ran without its model"
 fi
 [ "$(wc -l < err.txt)" -eq 1 ] && grep -q "^error: .*AEROSTACK_DATA_DIR" err.txt ||
@@ -58,7 +59,8 @@ launcher=()
 cmake -S "$src/examples/cpp" -B example -DCMAKE_PREFIX_PATH="$P" -DCMAKE_BUILD_TYPE=Release \
     "${launcher[@]}" > example_configure.log || { cat example_configure.log; fail "configure"; }
 cmake --build example -j 2 > example_build.log || { cat example_build.log; fail "build"; }
-example/detect_video clip.avi detector > example.txt
+# Installed with --prefix and moved: the program is told where the model is.
+AEROSTACK_DATA_DIR=$P/share/aerostack example/detect_video clip.avi detector > example.txt
 awk -F, '{print $1","$3","$4","$5","$6","$7}' built.csv > built_fields.txt
 cut -d, -f1-6 example.txt > example_fields.txt
 cmp built_fields.txt example_fields.txt || fail "examples/cpp printed other detections"

@@ -4,6 +4,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -280,23 +281,32 @@ std::string DefaultDetectorModelPath() {
   if (!ec) binaries.push_back(exe);
   std::vector<std::string> looked;
   for (const fs::path& binary : binaries) {
-    fs::path dir = binary.parent_path();
-    for (int up = 0; up <= kDataDirSearchDepth && !dir.empty(); ++up) {
+    const fs::path start = binary.parent_path();
+    if (std::find(looked.begin(), looked.end(), start.string()) != looked.end()) continue;
+    looked.push_back(start.string());
+    fs::path dir = start;
+    for (int up = 0; up <= kDataDirSearchDepth; ++up) {
       const fs::path candidate = dir / "share" / "aerostack" / file;
       if (fs::is_regular_file(candidate, ec)) return candidate.string();
-      if (up == kDataDirSearchDepth || dir == dir.parent_path()) {
-        looked.push_back(dir.string());
-        break;
-      }
+      if (dir == dir.parent_path()) break;
       dir = dir.parent_path();
     }
   }
   std::string where;
   for (const auto& l : looked) where += (where.empty() ? "" : ", ") + l;
+  std::string installed_dir;
+#ifdef AEROSTACK_INSTALL_DATADIR
+  // Programs built against an installed tree live elsewhere: the prefix the
+  // build was configured to install into.
+  const fs::path installed = fs::path(AEROSTACK_INSTALL_DATADIR) / file;
+  if (fs::is_regular_file(installed, ec)) return installed.string();
+  installed_dir = fs::path(AEROSTACK_INSTALL_DATADIR).string();
+#endif
   throw Error(fmt::format(
-      "detector model {} not found: no share/aerostack/ in the {} folders above {} (set {} to "
-      "the folder that holds it, or detector.model_path)",
-      file, kDataDirSearchDepth, where.empty() ? "the binary" : where, kDataDirEnv));
+      "detector model {} not found in share/aerostack/ beside or up to {} folders above {}{} "
+      "(set {} to the folder that holds it, or detector.model_path)",
+      file, kDataDirSearchDepth, where.empty() ? "the binary" : where,
+      installed_dir.empty() ? "" : ", nor in " + installed_dir, kDataDirEnv));
 }
 
 }  // namespace aerostack

@@ -63,9 +63,11 @@ inline constexpr int kDataDirSearchDepth = 4;
 // models/README.md): $AEROSTACK_DATA_DIR/vehicle_detector.model if the
 // variable is set, else share/aerostack/vehicle_detector.model in the
 // folder of the binary that holds this code (the executable, or the Python
-// extension) or one of the kDataDirSearchDepth folders above it. An
-// installed tree has it at PREFIX/share/aerostack; the build tree gets a copy
-// at build/share/aerostack at configure time. Throws aerostack::Error naming
+// extension) or one of the kDataDirSearchDepth folders above it, else in
+// the data folder of the prefix the build was configured to install into
+// (for programs built against the installed package). An installed tree has
+// it at PREFIX/share/aerostack; the build tree gets a copy at
+// build/share/aerostack at configure time. Throws aerostack::Error naming
 // where it looked when the model is not found.
 std::string DefaultDetectorModelPath();
 
