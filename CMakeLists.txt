@@ -14,7 +14,15 @@ option(AEROSTACK_BUILD_TESTS "Build the unit tests" ON)
 option(AEROSTACK_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(AEROSTACK_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(AEROSTACK_FUZZ "Build libFuzzer targets (needs clang)" OFF)
-option(AEROSTACK_PYTHON "Build the Python module aerostack (needs pybind11 and numpy)" ON)
+# Off by default in sanitizer and fuzz builds: an instrumented extension does
+# not load into an uninstrumented interpreter.
+if(AEROSTACK_SANITIZE OR AEROSTACK_FUZZ)
+  set(aerostack_python_default OFF)
+else()
+  set(aerostack_python_default ON)
+endif()
+option(AEROSTACK_PYTHON "Build the Python module aerostack (needs pybind11 and numpy)"
+       ${aerostack_python_default})
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(AEROSTACK_PYTHON)

@@ -127,7 +127,8 @@ install(FILES ${PROJECT_BINARY_DIR}/aerostackConfig.cmake
 # simulated clip (cmake/install_test.sh). Called at the end of the top-level
 # CMakeLists.txt, once the Python interpreter is known.
 function(aerostack_add_install_test)
-  if(NOT AEROSTACK_BUILD_TESTS)
+  # Instrumented libraries need the sanitizer's flags in the example too.
+  if(NOT AEROSTACK_BUILD_TESTS OR AEROSTACK_SANITIZE OR AEROSTACK_FUZZ)
     return()
   endif()
   set(python "")
