@@ -51,8 +51,8 @@ def main():
                                   "--threads", str(args.threads), "--out", str(tmp / "cli.csv"),
                                   "--no-progress"], capture_output=True, text=True, check=True)
             fps = float(re.search(r"([0-9.]+) fps", out.stdout).group(1))
-            stages = re.search(r"per-stage ms/frame:(.*?)\(", out.stdout).group(1).split()
-            return fps, sum(float(v) for v in stages[1::2])
+            stages = re.search(r"per-stage ms/frame:(.*?)\(", out.stdout).group(1)
+            return fps, sum(float(v) for v in re.findall(r" ([0-9]+\.[0-9]+)", stages))
 
         def python_loop(read):
             pipeline = aerostack.Pipeline(**options)
