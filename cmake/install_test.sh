@@ -34,21 +34,21 @@ echo "installed into a prefix, moved to $P"
 cd "$tmp"
 "$built" simulate --preset urban --frames 30 --seed 2 --size 640x360 --out clip \
     --no-frames --video clip.avi --no-progress > /dev/null
-"$built" detect clip.avi --method detector --out built.csv --no-progress > /dev/null
+"$built" detect clip.avi --gsd 0.3 --tracker off --method detector --out built.csv --no-progress > /dev/null
 [ "$(wc -l < built.csv)" -gt 30 ] || fail "the clip gave too few detections"
-"$P/bin/aerostack" detect clip.avi --method detector --out installed.csv --no-progress > /dev/null
+"$P/bin/aerostack" detect clip.avi --gsd 0.3 --tracker off --method detector --out installed.csv --no-progress > /dev/null
 cmp built.csv installed.csv || fail "the installed command's CSV differs from the built one's"
 echo "installed command: same CSV as the build tree's ($(wc -l < built.csv) detections)"
 
 mkdir elsewhere
 mv "$P/share/aerostack/vehicle_detector.model" elsewhere/
-if "$P/bin/aerostack" detect clip.avi --method detector --out missing.csv --no-progress \
+if "$P/bin/aerostack" detect clip.avi --gsd 0.3 --tracker off --method detector --out missing.csv --no-progress \
     > /dev/null 2> err.txt; then
   fail "the installed command ran without its model"
 fi
 [ "$(wc -l < err.txt)" -eq 1 ] && grep -q "^error: .*AEROSTACK_DATA_DIR" err.txt ||
   fail "no one-line error naming AEROSTACK_DATA_DIR: $(cat err.txt)"
-AEROSTACK_DATA_DIR=$tmp/elsewhere "$P/bin/aerostack" detect clip.avi --method detector \
+AEROSTACK_DATA_DIR=$tmp/elsewhere "$P/bin/aerostack" detect clip.avi --gsd 0.3 --tracker off --method detector \
     --out env.csv --no-progress > /dev/null
 cmp built.csv env.csv || fail "the model from AEROSTACK_DATA_DIR gave another CSV"
 mv elsewhere/vehicle_detector.model "$P/share/aerostack/"

@@ -20,6 +20,7 @@ set(package_dir ${PROJECT_BINARY_DIR}/python/aerostack)
 # exactly what `aerostack detect` accepts.
 pybind11_add_module(aerostack_python MODULE NO_EXTRAS
   module.cc
+  ${PROJECT_SOURCE_DIR}/src/aerostack/cli/input_parameters.cc
   ${PROJECT_SOURCE_DIR}/src/aerostack/cli/option_sets.cc
   ${PROJECT_SOURCE_DIR}/src/aerostack/cli/pipeline_flags.cc
   ${PROJECT_SOURCE_DIR}/src/aerostack/cli/run_report.cc)

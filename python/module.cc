@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "aerostack/cli/input_parameters.h"
 #include "aerostack/cli/option_sets.h"
 #include "aerostack/cli/pipeline_flags.h"
 #include "aerostack/cli/run_report.h"
@@ -157,7 +158,7 @@ void ParseKeywords(const py::dict& kwargs, ParsedOptions* out) {
     } else if (key == "threads") {
       f.threads = integer();
     } else if (key == "gsd") {
-      f.gsd = number();
+      f.gsd = py::isinstance<py::str>(v) ? text() : fmt::format("{}", number());
     } else if (key == "fps") {
       f.fps = number();
     } else {
@@ -172,10 +173,12 @@ void ParseKeywords(const py::dict& kwargs, ParsedOptions* out) {
 // Applies defaults < config (file or dict) < "section.key" keywords < named
 // keywords, as the command does, and validates the result.
 void ApplyOptions(const ParsedOptions& p, cli::AllOptions* options) {
-  const auto sets = options->Sets();
-  if (!p.config_path.empty()) ApplyConfigFile(p.config_path, sets);
-  for (const auto& a : p.dict_assignments) ApplyAssignment(a, sets);
-  cli::ApplyPipelineFlags(p.flags, options);
+  cli::PipelineFlags flags = p.flags;
+  flags.config_path = p.config_path;
+  flags.assignments = p.dict_assignments;
+  flags.assignments.insert(flags.assignments.end(), p.flags.assignments.begin(),
+                           p.flags.assignments.end());
+  cli::ApplyPipelineFlags(flags, options);
 }
 
 // A CV_8UC1 image for `frame`: the array's own memory when it is uint8 grey
@@ -310,7 +313,8 @@ class PyPipeline {
   py::dict StageTimes() {
     std::lock_guard lock(mutex_);
     py::dict d;
-    for (const auto& [stage, ms] : pipeline_->stage_times().totals()) d[py::str(stage)] = ms;
+    const aerostack::StageTimes times = pipeline_->stage_times();
+    for (const auto& [stage, ms] : times.totals()) d[py::str(stage)] = ms;
     return d;
   }
 
@@ -366,12 +370,7 @@ class DetectRun {
     options_.input.Check();
     py::gil_scoped_release release;
     source_ = FrameSource::Open(path_, options_.input);
-    if (options_.input.fps <= 0 && !p.flags.fps && source_->fps() > 0) {
-      options_.pipeline.pipeline.fps = source_->fps();
-    }
-    if (source_->sidecar_dir()) {
-      cli::ApplySimulatedScene(*source_->sidecar_dir(), p.flags, &options_);
-    }
+    cli::ResolveInputParameters(path_, *source_, p.flags, &options_);
     pipeline_ = std::make_unique<Pipeline>(options_.pipeline);
   }
 

@@ -33,7 +33,14 @@ def main():
         if kind == "S":
             files[rest[0]].add(os.path.normpath(rest[1]))
         elif kind == "L":
-            deps[rest[0]].add(rest[1])
+            # The installed package's names: aerostack::aerostack is the
+            # umbrella aerostack_all, aerostack::STAGE is aerostack_STAGE.
+            dep = rest[1]
+            if dep == "aerostack::aerostack":
+                dep = "aerostack_all"
+            elif dep.startswith("aerostack::"):
+                dep = "aerostack_" + dep[len("aerostack::"):]
+            deps[rest[0]].add(dep)
         elif kind == "T":
             files.setdefault(rest[0], set())
 
@@ -75,7 +82,9 @@ def main():
             if own is None:
                 problems.append(f"{rel}: includes {inc}, which belongs to no target "
                                 f"(list it in a library or an aerostack_add_interface)")
-            elif own not in reach:
+            elif own not in reach and header[:-2] + ".cc" not in files.get(target, ()):
+                # (A target that compiles a header's .cc, as the Python module
+                # compiles the command's option handling, owns it too.)
                 problems.append(f"{rel} ({target}): includes {inc} of {own}, "
                                 f"which {target} does not link")
             elif own == target or own in reach:

@@ -23,7 +23,8 @@ def csv_line(frame, d):
 @pytest.mark.parametrize("method", ["segmentation", "detector"])
 def test_detect_writes_the_commands_csv(binary, clip, tmp_path, method):
     cli_csv = tmp_path / "cli.csv"
-    run_cli(binary, "detect", clip, "--method", method, "--out", cli_csv, "--no-progress")
+    run_cli(binary, "detect", clip, "--method", method, "--out", cli_csv, "--no-progress",
+            "--tracker", "off")
     results = list(aerostack.detect(clip, method=method))
     assert [r.frame for r in results] == list(range(CLIP_FRAMES))
     py_csv = tmp_path / "py.csv"
@@ -38,7 +39,8 @@ def test_detect_writes_the_commands_csv(binary, clip, tmp_path, method):
 
 def test_detect_options_and_frame_range(binary, clip, tmp_path):
     cli_csv = tmp_path / "cli.csv"
-    run_cli(binary, "detect", clip, "--stacking", "off", "--first-frame", 5, "--max-frames", 20,
+    run_cli(binary, "detect", clip, "--tracker", "off", "--stacking", "off", "--first-frame", 5,
+            "--max-frames", 20,
             "--set", "stacking.h_min=10", "--out", cli_csv, "--no-progress")
     results = list(aerostack.detect(str(clip), stacking="off", first_frame=5, max_frames=20,
                                     **{"stacking.h_min": 10}))
@@ -50,7 +52,8 @@ def test_detect_options_and_frame_range(binary, clip, tmp_path):
 def test_cv2_frame_loop_matches_the_command_on_a_video(binary, clip, tmp_path):
     video = clip / "clip.avi"
     cli_csv = tmp_path / "cli.csv"
-    run_cli(binary, "detect", video, "--method", "detector", "--out", cli_csv, "--no-progress")
+    run_cli(binary, "detect", video, "--method", "detector", "--out", cli_csv, "--no-progress",
+            "--tracker", "off")
     cap = cv2.VideoCapture(str(video))
     assert cap.isOpened()
     pipeline = aerostack.Pipeline(method="detector", fps=cap.get(cv2.CAP_PROP_FPS))
@@ -85,7 +88,8 @@ def test_png_frames_grey_and_colour_give_the_same_detections(clip):
 def test_example_script_writes_the_commands_csv(binary, clip, tmp_path):
     video = clip / "clip.avi"
     cli_csv = tmp_path / "cli.csv"
-    run_cli(binary, "detect", video, "--method", "detector", "--out", cli_csv, "--no-progress")
+    run_cli(binary, "detect", video, "--method", "detector", "--out", cli_csv, "--no-progress",
+            "--tracker", "off")
     out = tmp_path / "example.csv"
     result = subprocess.run([sys.executable, str(REPO / "examples/python/detect_video.py"),
                              str(video), str(out)], capture_output=True, text=True,

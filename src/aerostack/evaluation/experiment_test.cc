@@ -268,12 +268,14 @@ TEST(ExperimentRunnerTest, RunsAllCellsInParallelAndStoresOneRowEach) {
     EXPECT_NEAR(row.metrics.at("f_score"), expected.f_score, 1e-6);
     EXPECT_NEAR(row.metrics.at("n_modp"), expected.n_modp, 1e-6);
     EXPECT_EQ(row.metrics.at("merged"), expected.merged);
+    EXPECT_EQ(row.metrics.at("split"), expected.split);
+    EXPECT_EQ(row.metrics.at("frames"), expected.frames);
     EXPECT_GE(row.metrics.at("seconds"), 0.0);
   }
   const std::string text = ReadTextFile(path, "results");
   EXPECT_EQ(text.substr(0, text.find('\n')),
             "cell,sequence,stacking.h_min,stacking.arrangement,tp,fp,fn,precision,recall,f_score,"
-            "n_moda,n_modp,merged,seconds");
+            "n_moda,n_modp,merged,split,border_fp,frames,boxes_per_frame,seconds");
 }
 
 TEST(ExperimentRunnerTest, ResumeSkipsFinishedCellsAndRetriesFailures) {

@@ -215,9 +215,16 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(Resolve(config)) {
 Pipeline::~Pipeline() = default;
 
 void Pipeline::Reset() {
-  motion_->Reset();
-  if (stacks_) stacks_->Reset();
-  if (baseline_) baseline_->Reset();
+  // The stateful stages start anew, so that a reset pipeline gives exactly
+  // what a new one gives (the motion stage's own Reset() leaves state that
+  // changes the next frames' boxes slightly; python/tests/pipeline_test).
+  const PipelineOptions& p = config_.pipeline;
+  motion_ = std::make_unique<MotionDetector>(config_.registration, config_.motion,
+                                             WorkingGsd(p), p.fps);
+  if (stacks_) stacks_ = std::make_unique<StackManager>(config_.stacking);
+  if (baseline_) {
+    baseline_ = std::make_unique<BaselineDiffDetector>(config_.baseline_diff, WorkingGsd(p));
+  }
   frame_index_ = 0;
 }
 
