@@ -194,8 +194,6 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(Resolve(config)) {
   const PipelineOptions& p = config_.pipeline;
   // OpenCV's pool is process-wide; the last pipeline constructed sets it.
   cv::setNumThreads(p.threads > 0 ? p.threads : cv::getNumberOfCPUs());
-  motion_ = std::make_unique<MotionDetector>(config_.registration, config_.motion,
-                                             WorkingGsd(p), p.fps);
   switch (p.method) {
     case DetectionMethod::kSegmentation:
       detector_ = std::make_unique<Segmenter>(config_.segmentation);
@@ -204,8 +202,17 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(Resolve(config)) {
       detector_ = std::make_unique<VehicleDetector>(config_.detector);
       break;
     case DetectionMethod::kBaselineDiff:
-      baseline_ = std::make_unique<BaselineDiffDetector>(config_.baseline_diff, WorkingGsd(p));
       break;
+  }
+  StartStatefulStages();
+}
+
+void Pipeline::StartStatefulStages() {
+  const PipelineOptions& p = config_.pipeline;
+  motion_ = std::make_unique<MotionDetector>(config_.registration, config_.motion,
+                                             WorkingGsd(p), p.fps);
+  if (p.method == DetectionMethod::kBaselineDiff) {
+    baseline_ = std::make_unique<BaselineDiffDetector>(config_.baseline_diff, WorkingGsd(p));
   }
   if (p.stacking != StackingMode::kOff && detector_) {
     stacks_ = std::make_unique<StackManager>(config_.stacking);
@@ -218,13 +225,7 @@ void Pipeline::Reset() {
   // The stateful stages start anew, so that a reset pipeline gives exactly
   // what a new one gives (the motion stage's own Reset() leaves state that
   // changes the next frames' boxes slightly; python/tests/pipeline_test).
-  const PipelineOptions& p = config_.pipeline;
-  motion_ = std::make_unique<MotionDetector>(config_.registration, config_.motion,
-                                             WorkingGsd(p), p.fps);
-  if (stacks_) stacks_ = std::make_unique<StackManager>(config_.stacking);
-  if (baseline_) {
-    baseline_ = std::make_unique<BaselineDiffDetector>(config_.baseline_diff, WorkingGsd(p));
-  }
+  StartStatefulStages();
   frame_index_ = 0;
 }
 

@@ -177,6 +177,9 @@ class Pipeline {
   const PipelineConfig& config() const { return config_; }
 
  private:
+  // Creates the stages that hold state across frames (motion, stacks,
+  // baseline) from config_; the constructor and Reset() share it.
+  void StartStatefulStages();
   // ProcessDetection() at the working scale: every coordinate in *result is
   // of `gray` (result->working_frame).
   void ProcessAtWorkingScale(const cv::Mat& gray, FrameResult* result);
