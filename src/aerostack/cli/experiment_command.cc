@@ -125,20 +125,16 @@ CommandRun SetUp(CLI::App* sub) {
     const auto run_cell = [&](const Cell& cell) {
       CellOptions o;
       const auto sets = o.Sets();
-      // 0 (outside the key's range) marks "not set", as in ApplyPipelineFlags.
-      double& gsd = o.all.pipeline.pipeline.gsd_m_per_px;
-      const double default_gsd = gsd;
-      gsd = 0;
+      o.all.BeginGsdCapture();
       if (!ex.base_config.empty()) ApplyConfigFile(ex.base_config, sets);
       const PreparedSequence& seq = sequences[cell.sequence];
-      if (seq.gsd > 0) gsd = seq.gsd;
+      if (seq.gsd > 0) o.all.pipeline.pipeline.gsd_m_per_px = seq.gsd;
       if (seq.fps > 0) o.all.pipeline.pipeline.fps = seq.fps;
       for (const auto& a : cell.assignments) {
         if (a.key.rfind("simulation.", 0) == 0) continue;  // applied when the sequence was made
         ApplyAssignment(a.key + "=" + a.value, sets);
       }
-      o.all.gsd_given = gsd != 0;
-      if (!o.all.gsd_given) gsd = default_gsd;
+      o.all.EndGsdCapture();
       // Cells run in parallel; each pipeline stays on one thread.
       o.all.pipeline.pipeline.threads = 1;
       o.all.Check();

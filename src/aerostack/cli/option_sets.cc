@@ -17,6 +17,17 @@ std::vector<OptionSet*> AllOptions::Sets() {
   return out;
 }
 
+void AllOptions::BeginGsdCapture() {
+  default_gsd_ = pipeline.pipeline.gsd_m_per_px;
+  pipeline.pipeline.gsd_m_per_px = 0;
+}
+
+void AllOptions::EndGsdCapture(bool estimate) {
+  double& gsd = pipeline.pipeline.gsd_m_per_px;
+  gsd_given = gsd != 0 && !estimate;
+  if (!gsd_given) gsd = default_gsd_;
+}
+
 void AllOptions::Check() const {
   input.Check();
   pipeline.Check();

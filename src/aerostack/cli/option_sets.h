@@ -27,6 +27,13 @@ class AllOptions {
   // pipeline.gsd_m_per_px was set by the user (--gsd, a config file, --set)
   // or by the input (a simulated scene); otherwise it is estimated.
   bool gsd_given = false;
+  // Around applying configs and assignments: BeginGsdCapture() marks
+  // pipeline.gsd_m_per_px "not set" (0, outside its range, so any
+  // assignment replaces it); EndGsdCapture() sets gsd_given from it (false
+  // when `estimate` asks for the estimate anyway) and puts the default back
+  // when nothing gave a GSD.
+  void BeginGsdCapture();
+  void EndGsdCapture(bool estimate = false);
 
   // Option sets bound to the fields above (valid while *this lives).
   std::vector<OptionSet*> Sets();
@@ -34,6 +41,7 @@ class AllOptions {
 
  private:
   std::vector<std::unique_ptr<OptionSet>> sets_;
+  double default_gsd_ = 0;
 };
 
 }  // namespace aerostack::cli

@@ -27,10 +27,7 @@ void AddPipelineFlags(CLI::App* app, PipelineFlags* f) {
 
 void ApplyPipelineFlags(const PipelineFlags& f, AllOptions* o) {
   const auto sets = o->Sets();
-  // 0 (outside the key's range) marks "not set": any assignment replaces it.
-  double& gsd = o->pipeline.pipeline.gsd_m_per_px;
-  const double default_gsd = gsd;
-  gsd = 0;
+  o->BeginGsdCapture();
   if (!f.config_path.empty()) ApplyConfigFile(f.config_path, sets);
   for (const auto& a : f.assignments) ApplyAssignment(a, sets);
   const auto set = [&](const char* key, const std::string& value) {
@@ -51,8 +48,7 @@ void ApplyPipelineFlags(const PipelineFlags& f, AllOptions* o) {
   if (f.h_min) set("stacking.h_min", std::to_string(*f.h_min));
   if (f.height) set("stacking.height", std::to_string(*f.height));
   if (f.gsd && *f.gsd != "auto") set("pipeline.gsd_m_per_px", *f.gsd);
-  o->gsd_given = gsd != 0 && !(f.gsd && *f.gsd == "auto");
-  if (gsd == 0 || !o->gsd_given) gsd = default_gsd;
+  o->EndGsdCapture(f.gsd && *f.gsd == "auto");
   if (f.fps) {
     set("pipeline.fps", std::to_string(*f.fps));
     set("input.fps", std::to_string(*f.fps));
