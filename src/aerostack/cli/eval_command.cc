@@ -12,8 +12,11 @@
 // (evaluation/tracking_metrics.h) follow when the detections carry track ids
 // and the ground truth has object ids (--tracking requires them); --tracks
 // FILE with --homographies compares track speeds (evaluation/track_speed.h).
+// --frames-by-time scores a run on a re-timed copy of the clip
+// (evaluation/frame_times.h).
 #include <fmt/core.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -24,10 +27,10 @@
 
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/evaluation/eval_report.h"
-#include "aerostack/evaluation/track_speed.h"
 #include "aerostack/evaluation/moving_filter.h"
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/score_sweep.h"
+#include "aerostack/evaluation/track_speed.h"
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/io/homography_io.h"
 #include "aerostack/util/atomic_file.h"
@@ -64,6 +67,10 @@ struct EvalState {
   bool tracking = false;
   std::vector<std::string> tracks;  // one --tracks file per --det file
   double min_track_s = TrackSpeedOptions{}.min_duration_s;
+  double gt_step_s = TrackSpeedOptions{}.gt_step_s;
+  double gt_min_visibility = TrackSpeedOptions{}.gt_min_visibility;
+  // Renumber the detections' frames to the ground truth's by t_s (frame_times.h).
+  bool frames_by_time = false;
 };
 
 std::vector<std::string> ColumnNames(const EvalState& s) {
@@ -105,14 +112,23 @@ int RunEval(const EvalState& s) {
         "--moving-kmh and --homographies go together (the camera motion gives the ground speed)");
   }
   if (!s.tracks.empty() && s.tracks.size() != s.det.size()) {
-    throw Error(fmt::format("--tracks given {} times for {} --det files", s.tracks.size(),
-                            s.det.size()));
+    throw Error(
+        fmt::format("--tracks given {} times for {} --det files", s.tracks.size(), s.det.size()));
   }
   if (!s.homographies.empty() && !s.moving_kmh && s.tracks.empty()) {
     throw Error("--homographies is for --moving-kmh or --tracks");
   }
   if (!s.tracks.empty() && s.homographies.empty()) {
     throw Error("--tracks needs --homographies (the camera motion gives the ground truth's speed)");
+  }
+  if (!(s.gt_step_s >= 0) || !std::isfinite(s.gt_step_s)) {
+    throw Error(fmt::format("--gt-step-s must be >= 0, got {}", s.gt_step_s));
+  }
+  if (!(s.gt_min_visibility >= 0 && s.gt_min_visibility <= 1)) {
+    throw Error(fmt::format("--gt-min-visibility must be in [0, 1], got {}", s.gt_min_visibility));
+  }
+  if (s.frames_by_time && (!(s.moving.fps > 0) || !std::isfinite(s.moving.fps))) {
+    throw Error(fmt::format("--frames-by-time needs --fps > 0, got {}", s.moving.fps));
   }
   GroundTruth gt = ReadGroundTruth(s.gt, read);
   if (gt.objects.empty()) LogWarning("{}: ground truth holds no boxes", s.gt);
@@ -151,7 +167,9 @@ int RunEval(const EvalState& s) {
   request.tracking = s.tracking;
   request.track_paths = s.tracks;
   if (!s.tracks.empty()) request.track_homographies = ReadHomographies(s.homographies);
-  request.track_speed = {s.moving.gsd_m_per_px, s.moving.fps, s.min_track_s};
+  request.track_speed = {s.moving.gsd_m_per_px, s.moving.fps, s.min_track_s, s.gt_step_s,
+                         s.gt_min_visibility};
+  if (s.frames_by_time) request.frames_by_time_fps = s.moving.fps;
   const EvalReport report = BuildEvalReport(options, gt, request);
   std::fputs(report.text.c_str(), stdout);
   if (!s.json.empty()) WriteFileAtomically(s.json, report.json.dump(2) + "\n");
@@ -193,6 +211,18 @@ CommandRun SetUp(CLI::App* sub) {
   sub->add_option("--min-track-s", s->min_track_s,
                   "with --tracks: compare tracks at least this long, s")
       ->capture_default_str();
+  sub->add_option("--gt-step-s", s->gt_step_s,
+                  "with --tracks: shortest step of the ground truth's path, s (0 = every frame; "
+                  "0.5 keeps the pixel grid of the boxes out of the speeds)")
+      ->capture_default_str();
+  sub->add_option("--gt-min-visibility", s->gt_min_visibility,
+                  "with --tracks: leave ground-truth boxes less visible than this (0-1, the MOT "
+                  "visibility column) out of its path")
+      ->capture_default_str();
+  sub->add_flag("--frames-by-time", s->frames_by_time,
+                "the --det files (JSON Lines with t_s) come from a copy of the clip with dropped "
+                "frames or a variable rate: score each frame as the ground-truth frame "
+                "round(t_s * --fps)");
   sub->add_option("--gsd", s->moving.gsd_m_per_px,
                   "ground sampling distance for --moving-kmh and --tracks, m/px")
       ->capture_default_str();

@@ -2,7 +2,7 @@ aerostack_add_library(NAME evaluation
   SOURCES metrics.cc sequence_evaluation.cc report.cc gt_statistics.cc detection_files.cc
           experiment.cc results_store.cc results_table.cc experiment_runner.cc plot.cc
           moving_filter.cc score_sweep.cc merge_speed.cc eval_report.cc tracking_metrics.cc
-          track_speed.cc
+          track_speed.cc frame_times.cc
   DEPS aerostack_tracking aerostack_io aerostack_geometry aerostack_util PkgConfig::TOMLPP nlohmann_json::nlohmann_json
        Threads::Threads)
 
@@ -10,6 +10,8 @@ aerostack_add_test(NAME evaluation/metrics_test SOURCES metrics_test.cc DEPS aer
 aerostack_add_test(NAME evaluation/tracking_metrics_test SOURCES tracking_metrics_test.cc
                    DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/track_speed_test SOURCES track_speed_test.cc
+                   DEPS aerostack_evaluation)
+aerostack_add_test(NAME evaluation/frame_times_test SOURCES frame_times_test.cc
                    DEPS aerostack_evaluation)
 aerostack_add_test(NAME evaluation/table2_golden_test SOURCES table2_golden_test.cc
                    DEPS aerostack_evaluation)

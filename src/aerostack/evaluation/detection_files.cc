@@ -28,6 +28,7 @@ double Number(const nlohmann::json& o, const char* key, const std::string& where
 std::vector<FrameDetections> ReadJsonLines(const std::string& path, bool one_based) {
   const std::string text = ReadTextFile(path, "detection file");
   std::map<int, std::vector<Detection>> by_frame;
+  std::map<int, double> time_s;
   size_t start = 0;
   for (int line = 1; start < text.size(); ++line) {
     size_t end = text.find('\n', start);
@@ -49,6 +50,13 @@ std::vector<FrameDetections> ReadJsonLines(const std::string& path, bool one_bas
     int frame = j["frame"].get<int>() - (one_based ? 1 : 0);
     if (frame < 0) throw Error(fmt::format("{}: negative frame {}", where, frame));
     std::vector<Detection>& dets = by_frame[frame];
+    if (j.contains("t_s")) {
+      if (!j["t_s"].is_number() || !std::isfinite(j["t_s"].get<double>()) ||
+          j["t_s"].get<double>() < 0) {
+        throw Error(where + ": \"t_s\" must be a finite number >= 0");
+      }
+      time_s[frame] = j["t_s"].get<double>();
+    }
     for (const auto& o : j["detections"]) {
       if (!o.is_object()) throw Error(where + ": each detection must be an object");
       Detection d;
@@ -60,12 +68,16 @@ std::vector<FrameDetections> ReadJsonLines(const std::string& path, bool one_bas
       if (o.contains("stack_id") && o["stack_id"].is_number_integer()) {
         d.stack_id = o["stack_id"].get<int>();
       }
-      if (o.contains("source") && o["source"].is_string()) d.source = o["source"].get<std::string>();
+      if (o.contains("source") && o["source"].is_string())
+        d.source = o["source"].get<std::string>();
       dets.push_back(d);
     }
   }
   std::vector<FrameDetections> out;
-  for (auto& [f, dets] : by_frame) out.push_back({f, std::move(dets)});
+  for (auto& [f, dets] : by_frame) {
+    const auto t = time_s.find(f);
+    out.push_back({f, std::move(dets), t == time_s.end() ? -1.0 : t->second});
+  }
   return out;
 }
 

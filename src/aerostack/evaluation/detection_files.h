@@ -4,7 +4,7 @@
 // itself) or JSON Lines
 // (".jsonl": one {"frame":N,"detections":[{"x":..,"y":..,"w":..,"h":..}]}
 // object per line; "id" is the track id, -1 without; "stack_id" and "source"
-// are kept). The format is chosen by the file extension.
+// are kept, and the frame's "t_s" becomes FrameDetections::time_s). The format is chosen by the file extension.
 #pragma once
 
 #include <string>

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "aerostack/evaluation/detection_files.h"
+#include "aerostack/evaluation/frame_times.h"
 #include "aerostack/evaluation/merge_speed.h"
 #include "aerostack/evaluation/report.h"
 #include "aerostack/evaluation/score_sweep.h"
@@ -34,7 +35,12 @@ EvalReport BuildEvalReport(const EvaluationOptions& options, const GroundTruth& 
   for (size_t i = 0; i < request.det_paths.size(); ++i) {
     const std::string& path = request.det_paths[i];
     const std::string& name = request.names[i];
-    const std::vector<FrameDetections> detections = ReadDetectionsFile(path, request.one_based);
+    std::vector<FrameDetections> detections = ReadDetectionsFile(path, request.one_based);
+    std::vector<TrackSummary> tracks;
+    if (!request.track_paths.empty()) tracks = ReadTrackFile(request.track_paths[i]);
+    if (request.frames_by_time_fps > 0) {
+      RenumberFramesByTime(request.frames_by_time_fps, path, &detections, &tracks);
+    }
     const SequenceEvaluation e = EvaluateSequence(options, gt, detections);
     if (e.detections_outside_gt > 0) {
       LogWarning(
@@ -92,13 +98,17 @@ EvalReport BuildEvalReport(const EvaluationOptions& options, const GroundTruth& 
     }
     if (!request.track_paths.empty()) {
       const TrackSpeedOptions& speed = request.track_speed;
-      const TrackSpeedResult ts = CompareTrackSpeeds(options, gt, detections,
-                                                     ReadTrackFile(request.track_paths[i]),
-                                                     request.track_homographies, speed);
+      const TrackSpeedResult ts =
+          CompareTrackSpeeds(options, gt, detections, tracks, request.track_homographies, speed);
       track_speed_lines.push_back(name + ": " + FormatTrackSpeedLine(speed, ts));
       j["track_speed"] = {{"tracks", ts.rows.size()},
                           {"mae_kmh", ts.mae_kmh},
                           {"max_abs_kmh", ts.max_abs_kmh},
+                          {"mean_relative", ts.mean_relative},
+                          {"mean_abs_relative", ts.mean_abs_relative},
+                          {"max_abs_relative", ts.max_abs_relative},
+                          {"gt_step_s", speed.gt_step_s},
+                          {"gt_min_visibility", speed.gt_min_visibility},
                           {"shorter", ts.shorter},
                           {"unmatched", ts.unmatched},
                           {"min_duration_s", request.track_speed.min_duration_s}};
@@ -108,7 +118,8 @@ EvalReport BuildEvalReport(const EvaluationOptions& options, const GroundTruth& 
                         {"gt_id", row.gt_id},
                         {"duration_s", row.duration_s},
                         {"speed_kmh", row.speed_kmh},
-                        {"gt_speed_kmh", row.gt_speed_kmh}});
+                        {"gt_speed_kmh", row.gt_speed_kmh},
+                        {"relative_error", (row.speed_kmh - row.gt_speed_kmh) / row.gt_speed_kmh}});
       }
       j["track_speed"]["rows"] = std::move(rows);
     }

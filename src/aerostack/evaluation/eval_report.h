@@ -6,11 +6,10 @@
 // and as the JSON that `eval --json` writes.
 #pragma once
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <map>
 
 #include "aerostack/evaluation/metrics.h"
 #include "aerostack/evaluation/track_speed.h"
@@ -43,6 +42,10 @@ struct EvalReportRequest {
   std::vector<std::string> track_paths;
   std::map<int, Homography> track_homographies;
   TrackSpeedOptions track_speed;
+  // > 0: each file's frames (and its tracks') are renumbered to ground-truth
+  // frames by their times at this frame rate, Hz (frame_times.h), for runs on
+  // a copy of the clip with dropped frames or a variable frame rate.
+  double frames_by_time_fps = 0;
 };
 
 struct EvalReport {

@@ -1,9 +1,10 @@
 #include "aerostack/evaluation/track_speed.h"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/core.h>
+#include <iterator>
 
 namespace aerostack {
 
@@ -40,10 +41,13 @@ TrackSpeedResult CompareTrackSpeeds(const EvaluationOptions& options, const Grou
   }
   // gt id -> frame -> centre.
   std::map<int, std::map<int, cv::Point2d>> centres;
-  for (const GtObject& o : gt.objects) centres[o.id][o.frame] = o.box.center();
+  for (const GtObject& o : gt.objects) {
+    if (o.visibility >= speed.gt_min_visibility) centres[o.id][o.frame] = o.box.center();
+  }
 
+  const int step = std::max(1, static_cast<int>(std::lround(speed.gt_step_s * speed.fps)));
   TrackSpeedResult r;
-  double sum = 0;
+  double sum = 0, sum_rel = 0, sum_abs_rel = 0;
   for (const TrackSummary& t : tracks) {
     if (t.duration_s < speed.min_duration_s) {
       ++r.shorter;
@@ -63,8 +67,11 @@ TrackSpeedResult CompareTrackSpeeds(const EvaluationOptions& options, const Grou
     int steps = 0;
     if (gt_id >= 0) {
       const std::map<int, cv::Point2d>& c = centres[gt_id];
-      auto a = c.lower_bound(t.first_frame);
-      for (auto b = a; a != c.end() && ++b != c.end() && b->first <= t.last_frame; a = b) {
+      const auto end = c.upper_bound(t.last_frame);
+      for (auto a = c.lower_bound(t.first_frame), b = a; a != end; a = b) {
+        b = c.lower_bound(a->first + step);
+        if (b == c.end() || b->first > t.last_frame) b = std::prev(end);
+        if (b->first <= a->first) break;
         cv::Point2d p = a->second;
         bool ok = true;
         for (int f = a->first + 1; f <= b->first && ok; ++f) {
@@ -76,7 +83,7 @@ TrackSpeedResult CompareTrackSpeeds(const EvaluationOptions& options, const Grou
         steps += b->first - a->first;
       }
     }
-    if (steps == 0) {
+    if (steps == 0 || path_px <= 0) {
       ++r.unmatched;
       continue;
     }
@@ -87,19 +94,30 @@ TrackSpeedResult CompareTrackSpeeds(const EvaluationOptions& options, const Grou
     row.speed_kmh = t.mean_speed_kmh;
     row.gt_speed_kmh = path_px * speed.gsd_m_per_px / (steps / speed.fps) * 3.6;
     const double err = std::abs(row.speed_kmh - row.gt_speed_kmh);
+    const double rel = (row.speed_kmh - row.gt_speed_kmh) / row.gt_speed_kmh;
     sum += err;
+    sum_rel += rel;
+    sum_abs_rel += std::abs(rel);
     r.max_abs_kmh = std::max(r.max_abs_kmh, err);
+    r.max_abs_relative = std::max(r.max_abs_relative, std::abs(rel));
     r.rows.push_back(row);
   }
-  r.mae_kmh = r.rows.empty() ? 0.0 : sum / static_cast<double>(r.rows.size());
+  if (!r.rows.empty()) {
+    const double n = static_cast<double>(r.rows.size());
+    r.mae_kmh = sum / n;
+    r.mean_relative = sum_rel / n;
+    r.mean_abs_relative = sum_abs_rel / n;
+  }
   return r;
 }
 
 std::string FormatTrackSpeedLine(const TrackSpeedOptions& speed, const TrackSpeedResult& r) {
   return fmt::format(
-      "track speed: {} tracks >= {:g} s against ground truth, MAE {:.2f} km/h (max {:.2f}); "
-      "{} shorter, {} without a gt object",
-      r.rows.size(), speed.min_duration_s, r.mae_kmh, r.max_abs_kmh, r.shorter, r.unmatched);
+      "track speed: {} tracks >= {:g} s against ground truth, MAE {:.2f} km/h (max {:.2f}), "
+      "relative error mean {:+.1f} %, mean |.| {:.1f} % (max {:.1f} %); {} shorter, {} without "
+      "a gt object",
+      r.rows.size(), speed.min_duration_s, r.mae_kmh, r.max_abs_kmh, 100 * r.mean_relative,
+      100 * r.mean_abs_relative, 100 * r.max_abs_relative, r.shorter, r.unmatched);
 }
 
 }  // namespace aerostack
