@@ -75,7 +75,7 @@ for clip in $clips; do
     --json "$dir/vfr.jsonl" --tracks "$dir/vfr_tracks.csv" > "$dir/vfr_detect.txt" 2>&1
   grep -i "irregular\|gap" "$dir/vfr_detect.txt" >&2 || true
   common=(--gt "$dir/sim/gt_moving.txt" --homographies "$dir/sim/homographies.txt"
-    --gsd $gsd --fps $fps --min-track-s "$min_track_s" --gt-step-s "$gt_step_s"
+    --gsd "$gsd" --fps "$fps" --min-track-s "$min_track_s" --gt-step-s "$gt_step_s"
     --gt-min-visibility 1)
   "$aerostack" eval "${common[@]}" --det "$dir/full.jsonl" --tracks "$dir/full_tracks.csv" \
     --json "$dir/full_eval.json" > "$dir/full_eval.txt"

@@ -255,6 +255,42 @@ TEST(EvalCommandTest, ErrorsAreOneLineAndNonZero) {
   EXPECT_NE(iou.err.find("iou_threshold"), std::string::npos) << iou.err;
 }
 
+// A run on a copy of the clip without frames 2 and 5: its frames 0..3 hold
+// the original frames 0, 1, 3, 4, with their times. Scored by time, its boxes
+// meet their own frames' boxes (N-MODP 1) and the dropped frames' four boxes
+// are misses; scored by number, frames 2 and 3 meet boxes 1 px away.
+TEST(EvalCommandTest, FramesByTimeScoresACopyWithDroppedFrames) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string gt = WriteGroundTruth(dir);
+  const std::string det = dir + "/copy.jsonl";
+  {
+    std::ofstream out(det);
+    int k = 0;
+    for (int f : {0, 1, 3, 4}) {
+      out << "{\"frame\":" << k++ << ",\"t_s\":" << f / 25.0 << ",\"detections\":["
+          << "{\"x\":" << 10 + f << ",\"y\":10,\"w\":10,\"h\":20},"
+          << "{\"x\":60,\"y\":" << 30 + f << ",\"w\":10,\"h\":20}]}\n";
+    }
+  }
+  const RunResult by_time = RunAerostack(
+      dir, "eval --gt " + gt + " --det " + det + " --frames-by-time --json " + dir + "/t.json");
+  ASSERT_EQ(by_time.exit_code, 0) << by_time.err;
+  const nlohmann::json t = nlohmann::json::parse(Slurp(dir + "/t.json"));
+  EXPECT_EQ(t["tp"], 8);
+  EXPECT_EQ(t["fn"], 4);
+  EXPECT_EQ(t["fp"], 0);
+  EXPECT_DOUBLE_EQ(t["n_modp"].get<double>(), 1.0);
+  const RunResult by_number =
+      RunAerostack(dir, "eval --gt " + gt + " --det " + det + " --json " + dir + "/n.json");
+  ASSERT_EQ(by_number.exit_code, 0) << by_number.err;
+  EXPECT_LT(nlohmann::json::parse(Slurp(dir + "/n.json"))["n_modp"].get<double>(), 0.99);
+
+  const RunResult csv = RunAerostack(dir, "eval --gt " + gt + " --det " + gt + " --frames-by-time");
+  EXPECT_EQ(csv.exit_code, 1);
+  EXPECT_NE(csv.err.find("no time (t_s)"), std::string::npos) << csv.err;
+  EXPECT_EQ(std::count(csv.err.begin(), csv.err.end(), '\n'), 1) << csv.err;
+}
+
 // The ground truth as a tracker output, with car 2 taking a new id from
 // frame 3 on: one ID switch; IDF1 = 2 IDTP / (12 + 12), IDTP = 6 + 3.
 TEST(EvalCommandTest, TrackingMetricsWhenBothFilesCarryIds) {
