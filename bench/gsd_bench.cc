@@ -44,7 +44,7 @@ int Run(int argc, char** argv) {
   std::printf("gsd_bench --size %s --frames %d (hypotheses %.2f..%.2f m/px, x%.2f)\n\n",
               size.c_str(), options.frames, options.min_gsd_m_per_px, options.max_gsd_m_per_px,
               options.ratio);
-  std::printf("| preset | seed | true m/px | estimate m/px | error | boxes | median box px | s |\n");
+  std::printf("| preset | seed | true m/px | estimate m/px | error | detections | evidence | s |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   std::map<double, double> worst;
   for (double gsd : gsds) {
@@ -57,6 +57,7 @@ int Run(int argc, char** argv) {
         sim.height = height;
         sim.frames = options.frames;
         sim.gsd_m_per_px = gsd;
+        sim.block_size_m = std::max(60.0, 130 * gsd / 0.3);
         Simulator simulator(sim);
         std::vector<cv::Mat> frames;
         SimulatedFrame f;
@@ -69,14 +70,17 @@ int Run(int argc, char** argv) {
         const double seconds = watch.ElapsedMs() / 1000;
         const double error = e.success ? e.gsd_m_per_px / gsd - 1 : -1;
         worst[gsd] = std::max(worst[gsd], std::fabs(error));
-        std::printf("| %s | %d | %.3f | %s | %+.1f %% | %d | %.1f | %.1f |\n", preset.c_str(), seed,
+        std::printf("| %s | %d | %.3f | %s | %+.1f %% | %d | %.2f | %.1f |\n", preset.c_str(), seed,
                     gsd, e.success ? std::to_string(e.gsd_m_per_px).substr(0, 5).c_str() : "none",
-                    100 * error, e.boxes, e.median_length_px, seconds);
+                    100 * error, e.detections, e.evidence, seconds);
         if (ladder) {
           for (const GsdHypothesisResult& h : e.ladder) {
-            std::printf("|   hypothesis %.3f | | | | | %d | %.1f (%.2f m) | |\n",
-                        h.hypothesis_m_per_px, h.boxes, h.median_length_px,
-                        h.median_length_px * h.hypothesis_m_per_px);
+            std::printf("|   hypothesis %.3f | | | | | %d | %.2f | |\n", h.hypothesis_m_per_px,
+                        h.detections, h.evidence);
+          }
+          for (const GsdHypothesisResult& h : e.fine) {
+            std::printf("|   fine %.3f | | | | | %d | %.2f | |\n", h.hypothesis_m_per_px,
+                        h.detections, h.evidence);
           }
         }
         std::fflush(stdout);

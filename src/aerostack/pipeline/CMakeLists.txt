@@ -16,5 +16,7 @@ aerostack_add_test(NAME pipeline/fault_recovery_test SOURCES fault_recovery_test
   DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation LABELS slow)
 aerostack_add_test(NAME pipeline/working_scale_test SOURCES working_scale_test.cc
   DEPS aerostack_pipeline aerostack_simulation aerostack_evaluation)
+aerostack_add_test(NAME pipeline/gsd_estimate_test SOURCES gsd_estimate_test.cc
+  DEPS aerostack_pipeline aerostack_simulation)
 aerostack_add_test(NAME pipeline/damaged_video_test SOURCES damaged_video_test.cc
   DEPS aerostack_pipeline aerostack_simulation)

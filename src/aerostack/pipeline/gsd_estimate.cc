@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <memory>
 
 #include <fmt/core.h>
 
+#include "aerostack/detection/vehicle_detector.h"
+#include "aerostack/pipeline/working_scale.h"
 #include "aerostack/util/options.h"
 
 namespace aerostack {
@@ -12,19 +16,17 @@ namespace aerostack {
 void GsdEstimateOptions::DescribeFields(OptionSet* set) {
   set->Add("frames", &frames, "frames at the start of the footage the estimate uses",
            Range{10, 100000});
+  set->Add("min_frames", &min_frames, "footage shorter than this gets no estimate",
+           Range{2, 100000});
   set->Add("min_gsd_m_per_px", &min_gsd_m_per_px, "finest GSD hypothesis, m/px",
            Range{0.005, 10.0});
   set->Add("max_gsd_m_per_px", &max_gsd_m_per_px, "coarsest GSD hypothesis, m/px",
            Range{0.005, 10.0});
   set->Add("ratio", &ratio, "ratio of neighbouring hypotheses", Range{1.1, 10.0});
-  set->Add("min_boxes", &min_boxes, "boxes a hypothesis needs before it counts",
-           Range{1, 100000});
-  set->Add("border_px", &border_px, "boxes this close to the border are not measured, px",
-           Range{0.0, 1000.0});
-  set->Add("max_box_fraction", &max_box_fraction,
-           "hypotheses whose median box is longer than this fraction of the frame's short side "
-           "are not used",
-           Range{0.01, 1.0});
+  set->Add("fine_steps", &fine_steps,
+           "fine hypotheses per coarse step on each side of the best coarse one", Range{1, 64});
+  set->Add("min_detections", &min_detections,
+           "positive detections a hypothesis needs before it counts", Range{1, 100000});
 }
 
 void GsdEstimateOptions::Check() const {
@@ -35,36 +37,86 @@ void GsdEstimateOptions::Check() const {
 
 namespace {
 
-// One segmentation run at `gsd`: the median long side of the boxes clear of
-// the border.
-GsdHypothesisResult Measure(const GsdEstimateOptions& options, const PipelineConfig& base,
-                            const std::vector<cv::Mat>& frames, double gsd) {
+// One detector run at `gsd`: positive detections and the mean best score.
+GsdHypothesisResult Measure(const PipelineConfig& base, const std::vector<cv::Mat>& frames,
+                            double gsd) {
   PipelineConfig config = base;
-  config.pipeline.method = DetectionMethod::kSegmentation;
+  config.pipeline.method = DetectionMethod::kDetector;
   config.pipeline.stacking = StackingMode::kOff;
   config.pipeline.gsd_m_per_px = gsd;
+  config.detector.scales = "1";
   Pipeline pipeline(config);
-  std::vector<double> lengths;
-  FrameResult result;
-  const double b = options.border_px;
-  for (const cv::Mat& frame : frames) {
-    pipeline.Process(frame, &result);
-    for (const Detection& d : result.detections) {
-      if (d.box.x < b || d.box.y < b || d.box.right() > frame.cols - b ||
-          d.box.bottom() > frame.rows - b) {
-        continue;
-      }
-      lengths.push_back(std::max(d.box.w, d.box.h));
-    }
-  }
   GsdHypothesisResult r;
   r.hypothesis_m_per_px = gsd;
-  r.boxes = static_cast<int>(lengths.size());
-  if (lengths.empty()) return r;
-  auto mid = lengths.begin() + lengths.size() / 2;
-  std::nth_element(lengths.begin(), mid, lengths.end());
-  r.median_length_px = *mid;
+  FrameResult result;
+  double best_sum = 0;
+  for (const cv::Mat& frame : frames) {
+    pipeline.Process(frame, &result);
+    double best = 0;
+    for (const Detection& d : result.detections) {
+      if (d.score <= 0) continue;
+      ++r.detections;
+      best = std::max(best, d.score);
+    }
+    best_sum += best;
+  }
+  if (!frames.empty()) r.evidence = best_sum / static_cast<double>(frames.size());
   return r;
+}
+
+// The pipeline at `gsd` once more; on each frame's detection patches the
+// detector scores at hypotheses gsd * ratio^(j / steps), j = -steps..steps
+// (the first and last are one coarse step away). The evidence of a fine
+// hypothesis is the mean over patches of the patch's best positive score:
+// with the patches fixed, every moving object counts, not only the frame's
+// most car-like one (on the simulator this halves the worst error at
+// 0.5 m/px, docs/measurements.md). A patch is in working px
+// of WorkingGsd(gsd) m/px under the hypothesis `gsd`, so under g it is in
+// px of WorkingGsd(gsd) * g / gsd m/px.
+std::vector<GsdHypothesisResult> MeasureFine(const PipelineConfig& base,
+                                             const std::vector<cv::Mat>& frames, double gsd,
+                                             double ratio, int steps) {
+  PipelineConfig config = base;
+  config.pipeline.method = DetectionMethod::kDetector;
+  config.pipeline.stacking = StackingMode::kOff;
+  config.pipeline.gsd_m_per_px = gsd;
+  config.detector.scales = "1";
+  Pipeline pipeline(config);
+  std::vector<GsdHypothesisResult> fine(2 * steps + 1);
+  std::vector<std::unique_ptr<VehicleDetector>> detectors;
+  const DetectorModel model = LoadDetectorModel(
+      config.detector.model_path.empty() ? DefaultDetectorModelPath() : config.detector.model_path);
+  for (int j = -steps; j <= steps; ++j) {
+    const double g = gsd * std::pow(ratio, static_cast<double>(j) / steps);
+    fine[j + steps].hypothesis_m_per_px = g;
+    DetectorOptions o = config.detector;
+    o.gsd_m_per_px = WorkingGsd(config.pipeline) * g / gsd;
+    detectors.push_back(std::make_unique<VehicleDetector>(o, model));
+  }
+  FrameResult result;
+  std::vector<ScoredBox> boxes;
+  size_t patches = 0;
+  for (const cv::Mat& frame : frames) {
+    pipeline.Process(frame, &result);
+    patches += pipeline.detection_patches().size();
+    for (const SearchPatch* patch : pipeline.detection_patches()) {
+      for (size_t k = 0; k < detectors.size(); ++k) {
+        boxes.clear();
+        detectors[k]->Detect(*patch, &boxes);
+        double best = 0;
+        for (const ScoredBox& b : boxes) {
+          if (b.score <= 0) continue;
+          ++fine[k].detections;
+          best = std::max(best, b.score);
+        }
+        fine[k].evidence += best;
+      }
+    }
+  }
+  for (GsdHypothesisResult& r : fine) {
+    if (patches > 0) r.evidence /= static_cast<double>(patches);
+  }
+  return fine;
 }
 
 }  // namespace
@@ -75,49 +127,74 @@ GsdEstimate EstimateGsd(const GsdEstimateOptions& options, const PipelineConfig&
   GsdEstimate out;
   const std::vector<cv::Mat> used(frames.begin(),
                                   frames.begin() + std::min<size_t>(frames.size(), options.frames));
+  if (static_cast<int>(used.size()) < options.min_frames) {
+    out.message = fmt::format("GSD estimate: the footage has {} frames, too few for an estimate "
+                              "(need {})",
+                              used.size(), options.min_frames);
+    return out;
+  }
   for (double g = options.min_gsd_m_per_px; g <= options.max_gsd_m_per_px * 1.0001;
        g *= options.ratio) {
-    out.ladder.push_back(Measure(options, base, used, g));
+    out.ladder.push_back(Measure(base, used, g));
   }
-  // Box length in metres at each hypothesis; the smallest is the best fit.
-  const int n = static_cast<int>(out.ladder.size());
   int best = -1;
-  const double max_length_px = options.max_box_fraction * std::min(used.empty() ? 0 : used[0].cols,
-                                                                    used.empty() ? 0 : used[0].rows);
-  auto metres = [&](int k) {
-    return out.ladder[k].hypothesis_m_per_px * out.ladder[k].median_length_px;
-  };
-  auto usable = [&](int k) {
-    return out.ladder[k].boxes >= options.min_boxes &&
-           out.ladder[k].median_length_px <= max_length_px;
-  };
-  for (int k = 0; k < n; ++k) {
-    if (usable(k) && (best < 0 || metres(k) < metres(best))) best = k;
+  for (int k = 0; k < static_cast<int>(out.ladder.size()); ++k) {
+    if (out.ladder[k].detections < options.min_detections) continue;
+    if (best < 0 || out.ladder[k].evidence > out.ladder[best].evidence) best = k;
   }
   if (best < 0) {
     out.message = fmt::format(
-        "GSD estimate: too few moving vehicles in the first {} frames (need {} boxes at one "
+        "GSD estimate: too few moving vehicles in the first {} frames (need {} detections at one "
         "hypothesis)",
-        used.size(), options.min_boxes);
+        used.size(), options.min_detections);
     return out;
   }
-  // Parabola through log(metres) at the best hypothesis and its neighbours,
-  // on log(g): the vertex refines the estimate between ladder steps.
-  double log_g = std::log(out.ladder[best].hypothesis_m_per_px);
-  if (best > 0 && best + 1 < n && usable(best - 1) && usable(best + 1)) {
-    const double y0 = std::log(metres(best - 1)), y1 = std::log(metres(best)),
-                 y2 = std::log(metres(best + 1));
-    const double curvature = y0 - 2 * y1 + y2;
-    if (curvature > 0) log_g += 0.5 * std::log(options.ratio) * (y0 - y2) / curvature;
+  // Fine ladders on the ROIs of the best coarse hypothesis and of the best
+  // one not next to it: each pipeline runs once more, and the detector
+  // rescans the same patches at the fine hypotheses, so that only the scale
+  // changes between them, not the ROIs. The candidate whose fine peak scores
+  // its ROIs higher wins: a chance peak of the coarse ladder (texture or
+  // vehicle parts scored at a wrong scale) scores its own ROIs poorly.
+  int second = -1;
+  for (int k = 0; k < static_cast<int>(out.ladder.size()); ++k) {
+    if (std::abs(k - best) < 2 || out.ladder[k].detections < options.min_detections) continue;
+    if (second < 0 || out.ladder[k].evidence > out.ladder[second].evidence) second = k;
   }
+  const int steps = options.fine_steps;
+  std::vector<GsdHypothesisResult> fine;
+  int peak = steps, chosen = best;
+  for (int candidate : {best, second}) {
+    if (candidate < 0) continue;
+    std::vector<GsdHypothesisResult> f = MeasureFine(
+        base, used, out.ladder[candidate].hypothesis_m_per_px, options.ratio, steps);
+    int p = steps;
+    for (int j = 1; j + 1 < static_cast<int>(f.size()); ++j) {
+      if (f[j].evidence > f[p].evidence) p = j;
+    }
+    if (fine.empty() || f[p].evidence > fine[peak].evidence) {
+      fine = std::move(f);
+      peak = p;
+      chosen = candidate;
+    }
+  }
+  const GsdHypothesisResult& coarse = out.ladder[chosen];
+  // Parabola through the evidence at the peak and its fine neighbours, on
+  // log(g): the vertex refines the estimate by at most half a fine step.
+  const double step = std::log(options.ratio) / steps;
+  double log_g = std::log(fine[peak].hypothesis_m_per_px);
+  const double y0 = fine[peak - 1].evidence, y1 = fine[peak].evidence,
+               y2 = fine[peak + 1].evidence;
+  const double curvature = y0 - 2 * y1 + y2;
+  if (curvature < 0) log_g += 0.5 * step * (y0 - y2) / curvature;
+  out.fine = fine;
   out.success = true;
   out.gsd_m_per_px = std::exp(log_g);
-  out.boxes = out.ladder[best].boxes;
-  out.median_length_px = out.ladder[best].median_length_px;
+  out.detections = coarse.detections;
+  out.evidence = fine[peak].evidence;
   out.message = fmt::format(
-      "GSD estimate: {:.3f} m/px (moving boxes smallest in metres there: median {:.1f} m; {} "
-      "boxes in the first {} frames)",
-      out.gsd_m_per_px, metres(best), out.boxes, used.size());
+      "GSD estimate: {:.3f} m/px (the detector's scores peak there: best score {:.1f} per motion "
+      "ROI, {} detections in the first {} frames)",
+      out.gsd_m_per_px, out.evidence, out.detections, used.size());
   return out;
 }
 

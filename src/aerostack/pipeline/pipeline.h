@@ -175,6 +175,9 @@ class Pipeline {
   const StackManager* stacks() const { return stacks_.get(); }
   StackManager* mutable_stacks() { return stacks_.get(); }  // nullptr when stacking is off
   const PipelineConfig& config() const { return config_; }
+  // What the last ProcessDetection() ran detection on (ROI and stack
+  // patches, working px); valid until the next call.
+  const std::vector<const SearchPatch*>& detection_patches() const { return patches_; }
 
  private:
   // Creates the stages that hold state across frames (motion, stacks,
