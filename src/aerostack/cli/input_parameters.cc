@@ -21,11 +21,6 @@ void ResolveInputParameters(const std::string& input, const FrameSource& source,
   }
   if (source.sidecar_dir()) ApplySimulatedScene(*source.sidecar_dir(), flags, options);
   if (options->gsd_given) return;
-  if (!flags.gsd || *flags.gsd != "auto") {
-    LogWarning("{}: no GSD given; assuming {} m/px (set --gsd, or --gsd auto to estimate it)",
-               input, p.gsd_m_per_px);
-    return;
-  }
 
   auto reader = FrameSource::Open(input, options->input);
   std::vector<cv::Mat> frames;
@@ -35,15 +30,18 @@ void ResolveInputParameters(const std::string& input, const FrameSource& source,
   }
   const GsdEstimate estimate = EstimateGsd(options->gsd_estimate, options->pipeline, frames);
   for (const GsdHypothesisResult& h : estimate.ladder) {
-    LogDebug("GSD hypothesis {:.3f} m/px: {} boxes, median {:.1f} px long ({:.2f} m)",
-             h.hypothesis_m_per_px, h.boxes, h.median_length_px,
-             h.median_length_px * h.hypothesis_m_per_px);
+    LogDebug("GSD hypothesis {:.3f} m/px: {} positive detections, mean best score {:.2f}",
+             h.hypothesis_m_per_px, h.detections, h.evidence);
+  }
+  for (const GsdHypothesisResult& h : estimate.fine) {
+    LogDebug("GSD fine hypothesis {:.3f} m/px: {} positive detections, mean best score {:.2f}",
+             h.hypothesis_m_per_px, h.detections, h.evidence);
   }
   if (estimate.success) {
     p.gsd_m_per_px = estimate.gsd_m_per_px;
     LogInfo("{}", estimate.message);
   } else {
-    LogWarning("{}; using {} m/px (set --gsd)", estimate.message, p.gsd_m_per_px);
+    LogWarning("{}: {}; using {} m/px (set --gsd)", input, estimate.message, p.gsd_m_per_px);
   }
   options->pipeline.Check();
 }

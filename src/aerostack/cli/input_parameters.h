@@ -1,11 +1,10 @@
 // The frame rate and the GSD of an input, when the user does not state them:
 // a simulated scene beside the frames states both; otherwise the frame rate
 // comes from the source (a video's container; a missing or absurd one is
-// reported). With --gsd auto the GSD is estimated from the footage
-// (pipeline/gsd_estimate.h); without a GSD from the user or the input the
-// pipeline's default (0.3 m/px, the paper's footage) is used, with a
-// warning. The estimate is not the default: it is 3x off on EgTest01 and on
-// the simulator (docs/measurements.md, GSD estimation).
+// reported) and the GSD is estimated from the footage's first seconds
+// (pipeline/gsd_estimate.h), as `--gsd auto` asks explicitly. Footage with
+// too few moving vehicles for an estimate gets the pipeline's default
+// (0.3 m/px, the paper's footage), with a warning.
 #pragma once
 
 #include <string>
