@@ -12,8 +12,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -232,6 +234,72 @@ TEST_F(CliTest, SimulateDetectEvalRoundTrip) {
     EXPECT_THAT(ss.str(), HasSubstr(key));
   }
   EXPECT_THAT(eval.out, HasSubstr("merged"));
+}
+
+// Reads the mean speed (km/h) and duration (s) of each track in a --tracks
+// CSV (id,first_frame,last_frame,frames,duration_s,mean_speed_kmh,...).
+std::map<int, std::pair<double, double>> ReadTrackSpeeds(const std::string& path) {
+  std::map<int, std::pair<double, double>> out;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() >= 6) out[std::stoi(cells[0])] = {std::stod(cells[5]), std::stod(cells[4])};
+  }
+  return out;
+}
+
+TEST_F(CliTest, TrackTakesFrameTimesFromTheJsonLines) {
+  ASSERT_EQ(Aerostack("simulate --preset calm --frames 80 --seed 1 --size 640x360 --out " + dir_ +
+                      "/sim").exit_code, 0);
+  const CommandOutput det = Aerostack("detect " + dir_ + "/sim --method detector --no-progress --out " +
+                                      dir_ + "/d.csv --json " + dir_ + "/d.jsonl --write-homographies " +
+                                      dir_ + "/H.txt");
+  ASSERT_EQ(det.exit_code, 0) << det.out;
+  // The same detections with every timestamp doubled: the clip at half the
+  // frame rate.
+  {
+    std::ifstream in(dir_ + "/d.jsonl");
+    std::ofstream out(dir_ + "/slow.jsonl");
+    for (std::string line; std::getline(in, line);) {
+      const size_t key = line.find("\"t_s\":");
+      ASSERT_NE(key, std::string::npos) << line;
+      const size_t begin = key + 6, end = line.find_first_of(",}", begin);
+      const double t = std::stod(line.substr(begin, end - begin));
+      out << line.substr(0, begin) << 2 * t << line.substr(end) << "\n";
+    }
+  }
+  const std::string common = " --homographies " + dir_ + "/H.txt --gsd 0.3 --fps 25 --out ";
+  const CommandOutput normal = Aerostack("track --det " + dir_ + "/d.jsonl" + common + dir_ +
+                                         "/t1.csv --tracks " + dir_ + "/t1_tracks.csv");
+  ASSERT_EQ(normal.exit_code, 0) << normal.out;
+  EXPECT_THAT(normal.out, HasSubstr("times from t_s"));
+  const CommandOutput slow = Aerostack("track --det " + dir_ + "/slow.jsonl" + common + dir_ +
+                                       "/t2.csv --tracks " + dir_ + "/t2_tracks.csv");
+  ASSERT_EQ(slow.exit_code, 0) << slow.out;
+  const auto fast_tracks = ReadTrackSpeeds(dir_ + "/t1_tracks.csv");
+  const auto slow_tracks = ReadTrackSpeeds(dir_ + "/t2_tracks.csv");
+  ASSERT_GE(fast_tracks.size(), 2u);
+  ASSERT_EQ(fast_tracks.size(), slow_tracks.size());
+  for (const auto& [id, fast] : fast_tracks) {
+    ASSERT_TRUE(slow_tracks.count(id)) << "track " << id;
+    const auto& s = slow_tracks.at(id);
+    // Twice the time for the same path: twice the duration, about half the
+    // speed (the Kalman filter's noise per step is not scaled exactly).
+    EXPECT_NEAR(s.second, 2 * fast.second, 0.01) << "track " << id;
+    if (fast.first > 5) EXPECT_NEAR(s.first / fast.first, 0.5, 0.1) << "track " << id;
+  }
+  // Timestamps that go backwards are bad input.
+  {
+    std::ofstream out(dir_ + "/back.jsonl");
+    out << "{\"frame\":0,\"t_s\":0.0,\"detections\":[]}\n{\"frame\":1,\"t_s\":0.5,\"detections\":[]}\n"
+        << "{\"frame\":2,\"t_s\":0.2,\"detections\":[]}\n";
+  }
+  ExpectCleanError(Aerostack("track --det " + dir_ + "/back.jsonl" + common + dir_ + "/t3.csv"),
+                   "does not follow");
 }
 
 TEST_F(CliTest, ExperimentRunsResumesAndPrintsItsTable) {

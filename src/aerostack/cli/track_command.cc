@@ -2,11 +2,17 @@
 // tracks saved detections again (tracking/tracker.h), e.g. with another
 // tracker or other tracking options, without running detection. Input: the
 // JSON Lines of `detect --json` (boxes, stack ids) and the camera motion of
-// `detect --write-homographies` (zero lines = unregistered frames); frame
-// times are frame / --fps. Writes the MOT CSV with track ids, and with
-// --tracks the finished tracks.
+// `detect --write-homographies` (zero lines = unregistered frames). Frame
+// times are the JSON Lines' `t_s` when every line has one (speeds then
+// follow the video's timestamps, and a frame missing from the file, e.g.
+// one that did not decode, is a time gap as in `detect`); otherwise every
+// frame from 0 to the last is stepped, at frame / --fps. Writes the MOT CSV
+// with track ids, and with --tracks the finished tracks.
+#include <algorithm>
 #include <cstdio>
 #include <map>
+
+#include <fmt/core.h>
 
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/cli/pipeline_flags.h"
@@ -52,13 +58,11 @@ CommandRun SetUp(CLI::App* sub) {
     long long tracks = 0;
     CpuStopwatch watch;
     const int last = frames.empty() ? -1 : frames.back().frame;
-    size_t next = 0;
-    std::vector<Detection> empty;
-    for (int frame = 0; frame <= last; ++frame) {
-      std::vector<Detection>* dets = &empty;
-      empty.clear();
-      if (next < frames.size() && frames[next].frame == frame) dets = &frames[next++].detections;
-      TrackerFrame tf{frame, frame / fps, false, Homography::eye()};
+    const bool timed = !frames.empty() && std::all_of(frames.begin(), frames.end(),
+                                                      [](const auto& fd) { return fd.time_s >= 0; });
+    int stepped = 0;
+    const auto step = [&](int frame, double time_s, std::vector<Detection>* dets) {
+      TrackerFrame tf{frame, time_s, false, Homography::eye()};
       if (const auto it = H.find(frame); it != H.end() && frame > 0) {
         tf.registered = IsFinite(it->second) && it->second != Homography::zeros();
         if (tf.registered) tf.H_curr_from_prev = it->second;
@@ -69,6 +73,27 @@ CommandRun SetUp(CLI::App* sub) {
       writer->WriteFrame(frame, *dets);
       tracks += static_cast<long long>(finished.size());
       if (track_file) track_file->Write(finished);
+      ++stepped;
+    };
+    if (timed) {
+      double previous = -1;
+      for (FrameDetections& fd : frames) {
+        if (fd.time_s <= previous) {
+          throw Error(fmt::format("{}: frame {}: t_s {} does not follow the previous frame's {}",
+                                  f->det, fd.frame, fd.time_s, previous));
+        }
+        previous = fd.time_s;
+        step(fd.frame, fd.time_s, &fd.detections);
+      }
+    } else {
+      size_t next = 0;
+      std::vector<Detection> empty;
+      for (int frame = 0; frame <= last; ++frame) {
+        std::vector<Detection>* dets = &empty;
+        empty.clear();
+        if (next < frames.size() && frames[next].frame == frame) dets = &frames[next++].detections;
+        step(frame, frame / fps, dets);
+      }
     }
     finished.clear();
     tracker.Finish(&finished);
@@ -78,9 +103,10 @@ CommandRun SetUp(CLI::App* sub) {
       track_file->Commit();
     }
     writer->Commit();
-    std::printf("tracked %d frames (%s): %lld confirmed tracks, %.3f ms/frame\n", last + 1,
-                std::string(ToString(tracking.tracker)).c_str(), tracks,
-                last >= 0 ? watch.ElapsedMs() / (last + 1) : 0.0);
+    std::printf("tracked %d frames (%s, %s): %lld confirmed tracks, %.3f ms/frame\n", stepped,
+                std::string(ToString(tracking.tracker)).c_str(),
+                timed ? "times from t_s" : "times from --fps", tracks,
+                stepped > 0 ? watch.ElapsedMs() / stepped : 0.0);
     std::printf("wrote %s\n", f->out.c_str());
     if (!f->tracks.empty()) std::printf("wrote %s\n", f->tracks.c_str());
     return 0;
