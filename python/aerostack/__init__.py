@@ -37,7 +37,8 @@ def detect(path: Any, config: Any = None, *, first_frame: Optional[int] = None,
 
     config and **options as for Pipeline; first_frame (0-based) and max_frames select frames.
     The frame rate comes from the video unless fps is given; a folder written by
-    `aerostack simulate` (or simulate()) brings its GSD and frame rate along. The input is
+    `aerostack simulate` (or simulate()) brings its GSD and frame rate along; otherwise,
+    without gsd, the GSD is estimated from the first 90 frames as the command does. The input is
     opened (and bad options rejected) when iteration starts. A truncated input ends the
     iteration with a RuntimeWarning naming where it stopped.
     """

@@ -52,11 +52,11 @@ def test_detect_options_and_frame_range(binary, clip, tmp_path):
 def test_cv2_frame_loop_matches_the_command_on_a_video(binary, clip, tmp_path):
     video = clip / "clip.avi"
     cli_csv = tmp_path / "cli.csv"
-    run_cli(binary, "detect", video, "--method", "detector", "--out", cli_csv, "--no-progress",
-            "--tracker", "off")
+    run_cli(binary, "detect", video, "--method", "detector", "--gsd", 0.3, "--out", cli_csv,
+            "--no-progress", "--tracker", "off")
     cap = cv2.VideoCapture(str(video))
     assert cap.isOpened()
-    pipeline = aerostack.Pipeline(method="detector", fps=cap.get(cv2.CAP_PROP_FPS))
+    pipeline = aerostack.Pipeline(method="detector", gsd=0.3, fps=cap.get(cv2.CAP_PROP_FPS))
     lines, frame_index = [], 0
     while True:
         ok, frame = cap.read()  # BGR, H x W x 3 uint8
@@ -88,8 +88,8 @@ def test_png_frames_grey_and_colour_give_the_same_detections(clip):
 def test_example_script_writes_the_commands_csv(binary, clip, tmp_path):
     video = clip / "clip.avi"
     cli_csv = tmp_path / "cli.csv"
-    run_cli(binary, "detect", video, "--method", "detector", "--out", cli_csv, "--no-progress",
-            "--tracker", "off")
+    run_cli(binary, "detect", video, "--method", "detector", "--gsd", 0.3, "--out", cli_csv,
+            "--no-progress", "--tracker", "off")
     out = tmp_path / "example.csv"
     result = subprocess.run([sys.executable, str(REPO / "examples/python/detect_video.py"),
                              str(video), str(out)], capture_output=True, text=True,

@@ -4,6 +4,7 @@
 
 #include "aerostack/cli/run_report.h"
 #include "aerostack/pipeline/gsd_estimate.h"
+#include "aerostack/util/error.h"
 #include "aerostack/util/logging.h"
 
 namespace aerostack::cli {
@@ -25,8 +26,14 @@ void ResolveInputParameters(const std::string& input, const FrameSource& source,
   auto reader = FrameSource::Open(input, options->input);
   std::vector<cv::Mat> frames;
   cv::Mat frame;
-  while (static_cast<int>(frames.size()) < options->gsd_estimate.frames && reader->Read(&frame)) {
-    frames.push_back(frame.clone());
+  try {
+    while (static_cast<int>(frames.size()) < options->gsd_estimate.frames && reader->Read(&frame)) {
+      frames.push_back(frame.clone());
+    }
+  } catch (const Error& e) {
+    // The run itself meets the same frame and reports it, after the frames
+    // before it are processed and written; the estimate uses those.
+    LogDebug("GSD estimate: reading stopped after {} frames: {}", frames.size(), e.what());
   }
   const GsdEstimate estimate = EstimateGsd(options->gsd_estimate, options->pipeline, frames);
   for (const GsdHypothesisResult& h : estimate.ladder) {
