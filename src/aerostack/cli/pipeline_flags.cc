@@ -18,7 +18,8 @@ void AddPipelineFlags(CLI::App* app, PipelineFlags* f) {
   app->add_option("--height", f->height, "circular buffer size H (stack height)");
   app->add_option("--gsd", f->gsd,
                   "ground sampling distance of the input, m/px, or auto (estimated from the "
-                  "moving vehicles in the first seconds)");
+                  "moving vehicles in the first seconds; the default when neither this nor the "
+                  "input gives one)");
   app->add_option("--fps", f->fps, "frame rate of the input, Hz");
   app->add_option("--threads", f->threads, "worker threads (0 = all cores)");
   app->add_option("--tracker", f->tracker,
