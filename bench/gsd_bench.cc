@@ -58,10 +58,7 @@ int Run(int argc, char** argv) {
         sim.frames = options.frames;
         sim.gsd_m_per_px = gsd;
         sim.block_size_m = std::max(60.0, 130 * gsd / 0.3);
-        Simulator simulator(sim);
-        std::vector<cv::Mat> frames;
-        SimulatedFrame f;
-        while (simulator.Next(&f)) frames.push_back(f.image.clone());
+        const std::vector<cv::Mat> frames = RenderClip(sim).frames;
         PipelineConfig config;
         config.pipeline.fps = sim.fps;
         config.pipeline.threads = 1;

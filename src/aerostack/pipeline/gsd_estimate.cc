@@ -37,14 +37,21 @@ void GsdEstimateOptions::Check() const {
 
 namespace {
 
-// One detector run at `gsd`: positive detections and the mean best score.
-GsdHypothesisResult Measure(const PipelineConfig& base, const std::vector<cv::Mat>& frames,
-                            double gsd) {
+// The pipeline that probes hypothesis `gsd`: the detector at its base scale,
+// stacking off.
+PipelineConfig ProbeConfig(const PipelineConfig& base, double gsd) {
   PipelineConfig config = base;
   config.pipeline.method = DetectionMethod::kDetector;
   config.pipeline.stacking = StackingMode::kOff;
   config.pipeline.gsd_m_per_px = gsd;
   config.detector.scales = "1";
+  return config;
+}
+
+// One detector run at `gsd`: positive detections and the mean best score.
+GsdHypothesisResult Measure(const PipelineConfig& base, const std::vector<cv::Mat>& frames,
+                            double gsd) {
+  const PipelineConfig config = ProbeConfig(base, gsd);
   Pipeline pipeline(config);
   GsdHypothesisResult r;
   r.hypothesis_m_per_px = gsd;
@@ -76,11 +83,7 @@ GsdHypothesisResult Measure(const PipelineConfig& base, const std::vector<cv::Ma
 std::vector<GsdHypothesisResult> MeasureFine(const PipelineConfig& base,
                                              const std::vector<cv::Mat>& frames, double gsd,
                                              double ratio, int steps) {
-  PipelineConfig config = base;
-  config.pipeline.method = DetectionMethod::kDetector;
-  config.pipeline.stacking = StackingMode::kOff;
-  config.pipeline.gsd_m_per_px = gsd;
-  config.detector.scales = "1";
+  const PipelineConfig config = ProbeConfig(base, gsd);
   Pipeline pipeline(config);
   std::vector<GsdHypothesisResult> fine(2 * steps + 1);
   std::vector<std::unique_ptr<VehicleDetector>> detectors;

@@ -22,11 +22,7 @@ std::vector<cv::Mat> SimulatedFrames(double gsd, int frames) {
   sim.height = 720;
   sim.frames = frames;
   sim.gsd_m_per_px = gsd;
-  Simulator simulator(sim);
-  std::vector<cv::Mat> out;
-  SimulatedFrame f;
-  while (simulator.Next(&f)) out.push_back(f.image.clone());
-  return out;
+  return RenderClip(sim).frames;
 }
 
 PipelineConfig BaseConfig() {
