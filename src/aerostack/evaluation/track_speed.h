@@ -37,12 +37,14 @@ struct TrackSpeedOptions {
   // the pixel grid move their centres by up to 1 px between frames, so a
   // path summed over single frames is longer than the one driven, by several
   // per cent at 1 px/frame; a step of 0.5 s makes that 0.1 % and cuts a
-  // 10 m-radius turn's arc by less than 1 % [GUESS]. 0 keeps single frames.
-  double gt_step_s = 0.0;
+  // 10 m-radius turn's arc by less than 1 % [GUESS]. With 0.5 s and only
+  // fully visible boxes the reference equals the simulator's exact image
+  // speed within 1.3 % (docs/measurements.md). 0 keeps single frames.
+  double gt_step_s = 0.5;
   // Ground-truth boxes less visible than this are left out of the path
   // (0 = all): a box cut by the frame border or an occluder has its centre
   // off the vehicle's, and moves at a different speed while the cut grows.
-  double gt_min_visibility = 0.0;
+  double gt_min_visibility = 1.0;
 };
 
 struct TrackSpeedRow {

@@ -113,7 +113,8 @@ TEST(TrackSpeed, LongerGroundTruthStepsRemoveThePixelGrid) {
       o.visibility = 0.5;
     }
   }
-  EXPECT_GT(CompareTrackSpeeds(EvaluationOptions{}, gt, det, tracks, H, {kGsd, kFps, 2.0, 2 / kFps})
+  EXPECT_GT(CompareTrackSpeeds(EvaluationOptions{}, gt, det, tracks, H,
+                               {kGsd, kFps, 2.0, 2 / kFps, 0.0})
                 .rows[0]
                 .gt_speed_kmh,
             1.1 * driven_kmh);

@@ -74,6 +74,10 @@ void TrackingOptions::DescribeFields(OptionSet* set) {
            "SORT baseline: frames without detection before a track is dropped", Range{0, 1000});
   set->Add("trail_frames", &trail_frames, "frames of trail drawn behind each track in --video",
            Range{0, 10000});
+  set->Add("path_step_s", &path_step_s,
+           "path length and mean speed sum the track's steps of at least this long, s (0 = every "
+           "hit)",
+           Range{0.0, 60.0});
 }
 
 void TrackingOptions::Check() const { CheckFields(*this); }
@@ -98,7 +102,9 @@ void Tracker::EndTrack(const Track& t, std::vector<TrackSummary>* finished) cons
   s.last_frame = t.last_frame;
   s.frames = t.hits;
   s.duration_s = t.last_hit_time_s - t.first_time_s;
-  s.path_length_m = t.path_px_m;
+  s.path_length_m = t.path_px_m + std::hypot(t.last_hit_pos.x - t.path_anchor.x,
+                                             t.last_hit_pos.y - t.path_anchor.y) *
+                                      gsd_m_per_px_;
   s.mean_speed_kmh = s.duration_s > 0 ? s.path_length_m / s.duration_s * kMpsToKmh : 0.0;
   s.max_speed_kmh = t.max_speed_kmh;
   finished->push_back(s);
@@ -140,6 +146,7 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
         t.h *= scale;
       }
       t.last_hit_pos = Apply(frame.H_curr_from_prev, t.last_hit_pos);
+      t.path_anchor = Apply(frame.H_curr_from_prev, t.path_anchor);
       for (cv::Point2d& p : t.trail) p = Apply(frame.H_curr_from_prev, p);
     }
     t.filter.Predict(dt);
@@ -189,8 +196,14 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     t.w = first ? d.box.w : (1 - a) * t.w + a * d.box.w;
     t.h = first ? d.box.h : (1 - a) * t.h + a * d.box.h;
     const cv::Point2d pos = t.filter.position();
-    if (!first) t.path_px_m += std::hypot(pos.x - t.last_hit_pos.x, pos.y - t.last_hit_pos.y) *
-                               gsd_m_per_px_;
+    if (first) {
+      t.path_anchor = pos;
+      t.path_anchor_time_s = frame.time_s;
+    } else if (frame.time_s - t.path_anchor_time_s >= options_.path_step_s) {
+      t.path_px_m += std::hypot(pos.x - t.path_anchor.x, pos.y - t.path_anchor.y) * gsd_m_per_px_;
+      t.path_anchor = pos;
+      t.path_anchor_time_s = frame.time_s;
+    }
     t.last_hit_pos = pos;
     ++t.hits;
     t.missed_frames = 0;

@@ -96,6 +96,13 @@ struct TrackingOptions {
   int sort_max_age = 1;
   // Frames of trail drawn behind each track in the annotated video.
   int trail_frames = 25;
+  // A track's path length (and so its mean speed) sums the filtered centre's
+  // steps of at least this long, s: summed frame by frame, the centre's
+  // jitter counts as distance and mean speeds read 2-5 % high on the
+  // simulator; over 0.5 s a car at 30 km/h moves 4 m, and a chord of a
+  // 10 m-radius turn that long is 1 % shorter than its arc [GUESS,
+  // docs/measurements.md]. 0 = every hit.
+  double path_step_s = 0.5;
 
   void DescribeFields(OptionSet* set);
   void Check() const;
@@ -117,7 +124,7 @@ struct TrackSummary {
   double duration_s = 0;                // time between first and last detection
   double mean_speed_kmh = 0;            // path_length_m / duration_s * 3.6
   double max_speed_kmh = 0;             // of the filter, once confirmed
-  double path_length_m = 0;             // filtered centres, over the ground
+  double path_length_m = 0;             // filtered centres path_step_s apart, over the ground
 };
 
 // A confirmed track's recent centres in the current image, oldest first.
@@ -151,8 +158,10 @@ class Tracker {
     int last_stack_id = -1;
     int first_frame = 0, last_frame = 0;
     double first_time_s = 0, last_hit_time_s = 0;
-    double path_px_m = 0;       // path length so far, m
+    double path_px_m = 0;        // path length up to path_anchor, m
     cv::Point2d last_hit_pos{};  // filtered centre at the last hit, current image
+    cv::Point2d path_anchor{};   // where the path's last step ended, current image
+    double path_anchor_time_s = 0;
     double max_speed_kmh = 0;
     std::deque<cv::Point2d> trail{};
   };
