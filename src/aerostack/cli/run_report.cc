@@ -18,8 +18,9 @@ namespace fs = std::filesystem;
 
 std::string FormatRunSummary(const PipelineConfig& config, const PipelineRunSummary& s) {
   std::string out = fmt::format(
-      "frames {}  time {:.2f} s  {:.1f} fps  method {}  stacking {}\n", s.frames, s.seconds, s.fps,
-      ToString(config.pipeline.method), ToString(config.pipeline.stacking));
+      "frames {}  time {:.2f} s  {:.1f} fps  method {}  stacking {}  gsd {:.3f} m/px\n", s.frames,
+      s.seconds, s.fps, ToString(config.pipeline.method), ToString(config.pipeline.stacking),
+      config.pipeline.gsd_m_per_px);
   const double n = s.frames > 0 ? static_cast<double>(s.frames) : 1.0;
   out += "per-stage ms/frame:";
   for (const auto& [stage, ms] : s.stage_ms.totals()) out += fmt::format("  {} {:.2f}", stage, ms / n);
@@ -77,6 +78,8 @@ std::string FormatRunSummaryJson(const PipelineConfig& config, const PipelineRun
   j["input"] = input;
   j["method"] = ToString(config.pipeline.method);
   j["stacking"] = ToString(config.pipeline.stacking);
+  j["gsd_m_per_px"] = config.pipeline.gsd_m_per_px;
+  j["fps"] = config.pipeline.fps;
   j["frames_processed"] = s.frames;
   j["last_frame"] = s.last_frame;
   j["seconds"] = s.seconds;
