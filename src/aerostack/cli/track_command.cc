@@ -64,7 +64,7 @@ CommandRun SetUp(CLI::App* sub) {
     const auto step = [&](int frame, double time_s, std::vector<Detection>* dets) {
       TrackerFrame tf{frame, time_s, false, Homography::eye()};
       if (const auto it = H.find(frame); it != H.end() && frame > 0) {
-        tf.registered = IsFinite(it->second) && it->second != Homography::zeros();
+        tf.registered = IsRegistered(it->second);
         if (tf.registered) tf.H_curr_from_prev = it->second;
       }
       finished.clear();

@@ -7,28 +7,10 @@
 #include <vector>
 
 #include "aerostack/geometry/ground_speed.h"
+#include "aerostack/io/homography_io.h"
 #include "aerostack/util/options.h"
 
 namespace aerostack {
-namespace {
-
-// Box centre of frame `from` mapped to frame `to` (> from); nullopt when a
-// homography of the chain is missing, unregistered or degenerate.
-std::optional<cv::Point2d> MapForward(const std::map<int, Homography>& H_curr_from_prev,
-                                      cv::Point2d p, int from, int to) {
-  for (int f = from + 1; f <= to; ++f) {
-    const auto it = H_curr_from_prev.find(f);
-    if (it == H_curr_from_prev.end() || !IsFinite(it->second) ||
-        it->second == Homography::zeros()) {
-      return std::nullopt;
-    }
-    p = Apply(it->second, p);
-    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return std::nullopt;
-  }
-  return p;
-}
-
-}  // namespace
 
 void MovingFilterOptions::DescribeFields(OptionSet* set) {
   set->Add("min_speed_kmh", &min_speed_kmh, "slowest ground speed that counts as moving, km/h",
@@ -64,7 +46,7 @@ MovingFilterResult MarkStationaryDoNotCare(const std::map<int, Homography>& H_cu
       const int a = first->first, b = last->first;
       std::optional<double> speed_kmh;
       if (b - a >= half) {
-        if (auto mapped = MapForward(H_curr_from_prev, centre(first->second), a, b)) {
+        if (auto mapped = MapThroughChain(H_curr_from_prev, centre(first->second), a, b)) {
           const cv::Point2d d = centre(last->second) - *mapped;
           speed_kmh = std::hypot(d.x, d.y) / (b - a) * kmh_per_px_frame;
         }

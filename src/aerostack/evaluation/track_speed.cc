@@ -6,16 +6,9 @@
 #include <cmath>
 #include <iterator>
 
+#include "aerostack/io/homography_io.h"
+
 namespace aerostack {
-
-namespace {
-
-bool Usable(const std::map<int, Homography>& H, int frame) {
-  const auto it = H.find(frame);
-  return it != H.end() && IsFinite(it->second) && it->second != Homography::zeros();
-}
-
-}  // namespace
 
 TrackSpeedResult CompareTrackSpeeds(const EvaluationOptions& options, const GroundTruth& gt,
                                     const std::vector<FrameDetections>& detections,
@@ -72,14 +65,9 @@ TrackSpeedResult CompareTrackSpeeds(const EvaluationOptions& options, const Grou
         b = c.lower_bound(a->first + step);
         if (b == c.end() || b->first > t.last_frame) b = std::prev(end);
         if (b->first <= a->first) break;
-        cv::Point2d p = a->second;
-        bool ok = true;
-        for (int f = a->first + 1; f <= b->first && ok; ++f) {
-          ok = Usable(H_curr_from_prev, f);
-          if (ok) p = Apply(H_curr_from_prev.at(f), p);
-        }
-        if (!ok || !std::isfinite(p.x) || !std::isfinite(p.y)) continue;
-        path_px += std::hypot(b->second.x - p.x, b->second.y - p.y);
+        const auto p = MapThroughChain(H_curr_from_prev, a->second, a->first, b->first);
+        if (!p) continue;
+        path_px += std::hypot(b->second.x - p->x, b->second.y - p->y);
         steps += b->first - a->first;
       }
     }

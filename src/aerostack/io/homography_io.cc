@@ -2,6 +2,8 @@
 
 #include <fmt/core.h>
 
+#include <cmath>
+
 #include "aerostack/io/text_fields.h"
 #include "aerostack/util/error.h"
 
@@ -12,6 +14,19 @@ std::string FormatHomographyLine(int frame, const Homography& H) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) line += fmt::format(" {:.12g}", H(r, c));
   return line + "\n";
+}
+
+bool IsRegistered(const Homography& H) { return IsFinite(H) && H != Homography::zeros(); }
+
+std::optional<cv::Point2d> MapThroughChain(const std::map<int, Homography>& H_curr_from_prev,
+                                           cv::Point2d p, int from, int to) {
+  for (int f = from + 1; f <= to; ++f) {
+    const auto it = H_curr_from_prev.find(f);
+    if (it == H_curr_from_prev.end() || !IsRegistered(it->second)) return std::nullopt;
+    p = Apply(it->second, p);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return std::nullopt;
+  }
+  return p;
 }
 
 std::map<int, Homography> ReadHomographies(const std::string& path) {

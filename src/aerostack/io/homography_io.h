@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 
 #include "aerostack/geometry/homography.h"
@@ -15,5 +16,15 @@ namespace aerostack {
 std::string FormatHomographyLine(int frame, const Homography& H_curr_from_prev);
 // Frame -> H_curr_from_prev. Throws aerostack::Error naming file:line.
 std::map<int, Homography> ReadHomographies(const std::string& path);
+
+// A usable camera motion: finite and not the all-zero line of an
+// unregistered frame.
+bool IsRegistered(const Homography& H_curr_from_prev);
+
+// `p` in frame `from` carried to frame `to` (>= from) through the chain
+// H_curr_from_prev[from + 1 .. to]; nullopt when a link is missing or not
+// registered, or the point leaves the finite plane.
+std::optional<cv::Point2d> MapThroughChain(const std::map<int, Homography>& H_curr_from_prev,
+                                           cv::Point2d p, int from, int to);
 
 }  // namespace aerostack
