@@ -63,16 +63,19 @@ void ConstantVelocityFilter::Predict(double dt) {
   P_ = F * P_ * F.t() + Q;
 }
 
+cv::Matx22d ConstantVelocityFilter::InnovationCovariance() const {
+  return {P_(0, 0) + measurement_var_, P_(0, 1), P_(1, 0), P_(1, 1) + measurement_var_};
+}
+
 double ConstantVelocityFilter::Mahalanobis2(cv::Point2d z) const {
-  const cv::Matx22d S(P_(0, 0) + measurement_var_, P_(0, 1), P_(1, 0), P_(1, 1) + measurement_var_);
+  const cv::Matx22d S = InnovationCovariance();
   const cv::Vec2d y(z.x - x_(0), z.y - x_(1));
   const cv::Vec2d s = Inverse(S) * y;
   return y.dot(s);
 }
 
 void ConstantVelocityFilter::Update(cv::Point2d z) {
-  const cv::Matx22d S(P_(0, 0) + measurement_var_, P_(0, 1), P_(1, 0), P_(1, 1) + measurement_var_);
-  const cv::Matx22d S_inv = Inverse(S);
+  const cv::Matx22d S_inv = Inverse(InnovationCovariance());
   cv::Matx<double, 4, 2> PHt;
   for (int r = 0; r < 4; ++r) {
     PHt(r, 0) = P_(r, 0);

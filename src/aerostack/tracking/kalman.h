@@ -41,6 +41,9 @@ class ConstantVelocityFilter {
   const cv::Matx44d& covariance() const { return P_; }
 
  private:
+  // S = P_pp + sigma_z^2 I, the covariance of the measured centre's residual.
+  cv::Matx22d InnovationCovariance() const;
+
   cv::Matx41d x_;
   cv::Matx44d P_;
   double accel_var_;

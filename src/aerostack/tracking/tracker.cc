@@ -241,8 +241,8 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
   }
 
   // Misses: tentative tracks drop out, confirmed ones coast until too old.
-  std::vector<Track> kept;
-  kept.reserve(tracks_.size() + cols);
+  // The live tracks move to the front, in order.
+  int live = 0;
   for (int r = 0; r < rows; ++r) {
     Track& t = tracks_[r];
     if (!matched[r]) {
@@ -255,9 +255,10 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
         continue;
       }
     }
-    kept.push_back(std::move(t));
+    if (live != r) tracks_[live] = std::move(t);
+    ++live;
   }
-  tracks_ = std::move(kept);
+  tracks_.erase(tracks_.begin() + live, tracks_.end());
 
   const double accel_px = options_.accel_sigma_mps2 / gsd_m_per_px_;
   const double speed0_px = options_.initial_speed_sigma_kmh / speed_scale;
@@ -278,7 +279,6 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
                                    speed0_px)};
     t.first_frame = frame.frame;
     t.first_time_s = frame.time_s;
-    t.last_hit_pos = d.box.center();
     apply(t, d, true);
     tracks_.push_back(std::move(t));
   }
