@@ -332,7 +332,6 @@ void Pipeline::ProcessDetection(const cv::Mat& input, FrameResult* result) {
   const cv::Mat& gray = result->working_frame;
   ProcessAtWorkingScale(gray, result);
   if (gray.size() != input.size()) {
-    result->working_motion = result->motion;
     MapToInput(double(input.cols) / gray.cols, double(input.rows) / gray.rows, result);
   }
 }

@@ -146,10 +146,8 @@ struct FrameResult {
   std::vector<PatchInfo> patches;      // what detection ran on
   int stacked_patches = 0;             // patches that came from stacks
   // The frame the stages saw (the input, or its copy resampled to the
-  // working scale, working_scale.h) and, when resampled, the motion in its
-  // coordinates: what the stacks' coordinates refer to.
+  // working scale, working_scale.h): what the stacks' coordinates refer to.
   cv::Mat working_frame;
-  MotionFrame working_motion;
 };
 
 class Pipeline {

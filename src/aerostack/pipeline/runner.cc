@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <mutex>
 #include <thread>
-#include <tuple>
 
 #include <fmt/core.h>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +16,7 @@
 #include "aerostack/io/homography_io.h"
 #include "aerostack/motion/motion_output.h"
 #include "aerostack/pipeline/stage_overlap.h"
+#include "aerostack/pipeline/working_scale.h"
 #include "aerostack/tracking/track_drawing.h"
 #include "aerostack/tracking/track_file.h"
 #include "aerostack/util/atomic_file.h"
@@ -211,6 +211,11 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   }
   std::vector<TrackSummary> finished;
   PipelineRunSummary summary;
+  // Counts the tracks that ended (in `finished`) and writes them.
+  const auto record_finished = [&] {
+    summary.tracks += static_cast<long long>(finished.size());
+    if (track_file) track_file->Write(finished);
+  };
   std::map<int, std::vector<GtObject>> gt_by_frame;
   if (outputs.ground_truth != nullptr) gt_by_frame = outputs.ground_truth->ByFrame();
 
@@ -220,8 +225,7 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
     if (tracker) {
       finished.clear();
       tracker->Finish(&finished);
-      summary.tracks += static_cast<long long>(finished.size());
-      if (track_file) track_file->Write(finished);
+      record_finished();
     }
     if (track_file) track_file->Commit();
     for (auto& w : writers) w->Commit();
@@ -239,33 +243,20 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   cv::Mat frame, canvas;
   FrameResult result;
   FrameTimingMonitor timing;
-  int frame_index = 0;
-  double frame_time_s = 0;
   try {
     StageOverlap stages(&pipeline);
-    // Index and timestamp of every frame read, in order; results come out in
-    // the same order (one frame later when the stages overlap).
-    std::deque<std::pair<int, double>> read_order;
-    const StageOverlap::ReadFn read = [&](cv::Mat* next, double* next_time_s) {
+    // Each result carries the input's index (frames that did not decode
+    // leave gaps) and timestamp of its frame.
+    const StageOverlap::ReadFn read = [&](cv::Mat* next, int* index, double* time_s) {
       Stopwatch wait;
-      int index = 0;
-      double time_s = 0;
-      const bool more = reader->Next(next, &index, &time_s);
+      const bool more = reader->Next(next, index, time_s);
       summary.read_ms += wait.ElapsedMs();
-      if (more) {
-        *next_time_s = time_s;
-        read_order.emplace_back(index, time_s);
-      }
       return more;
     };
     for (;;) {
       if (!stages.Next(read, &frame, &result)) break;
-      // The input's index: frames that did not decode leave gaps.
-      std::tie(frame_index, frame_time_s) = read_order.front();
-      read_order.pop_front();
-      result.frame = frame_index;
-      timing.Add(frame_index, frame_time_s);
-      summary.last_frame = frame_index;
+      timing.Add(result.frame, result.time_s);
+      summary.last_frame = result.frame;
       if (tracker) {
         Stopwatch track_watch;
         finished.clear();
@@ -276,8 +267,7 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
           std::erase_if(result.detections, [](const Detection& d) { return d.id < 0; });
         }
         summary.stage_ms.Add("tracking", track_watch.ElapsedMs());
-        summary.tracks += static_cast<long long>(finished.size());
-        if (track_file) track_file->Write(finished);
+        record_finished();
       }
       Stopwatch out;
       for (auto& w : writers) w->WriteFrame(result.frame, result.detections, result.time_s);
@@ -298,9 +288,15 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
         cv::imwrite(fmt::format("{}/motion_{:06d}.png", outputs.dump_motion_dir, result.frame), canvas);
       }
       if (!outputs.dump_stacks_dir.empty() && ShouldDump(outputs, result.frame)) {
-        const bool resampled = result.working_frame.data != frame.data;
-        DumpStacks(result.working_frame, resampled ? result.working_motion : result.motion, result,
-                   outputs.dump_stacks_dir, pipeline.mutable_stacks());
+        // The stacks live at the working scale; the result's motion is in
+        // input pixels.
+        MotionFrame working_motion = result.motion;
+        if (result.working_frame.size() != frame.size()) {
+          ScaleMotion(double(result.working_frame.cols) / frame.cols,
+                      double(result.working_frame.rows) / frame.rows, &working_motion);
+        }
+        DumpStacks(result.working_frame, working_motion, result, outputs.dump_stacks_dir,
+                   pipeline.mutable_stacks());
       }
       summary.output_ms += out.ElapsedMs();
       ++summary.frames;

@@ -16,9 +16,9 @@ StageOverlap::StageOverlap(Pipeline* pipeline)
 
 StageOverlap::~StageOverlap() {
   if (!worker_.joinable()) return;
+  WaitIdle();
   {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait(lock, [this] { return !busy_; });
+    std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
   }
   cv_.notify_all();
@@ -54,26 +54,33 @@ void StageOverlap::StartMotion(Slot* slot) {
   cv_.notify_all();
 }
 
-void StageOverlap::WaitMotion() {
+std::exception_ptr StageOverlap::WaitIdle() {
   std::unique_lock<std::mutex> lock(mutex_);
   cv_.wait(lock, [this] { return !busy_; });
-  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  return std::exchange(error_, nullptr);
+}
+
+void StageOverlap::WaitMotion() {
+  if (std::exception_ptr error = WaitIdle()) std::rethrow_exception(error);
 }
 
 bool StageOverlap::Next(const ReadFn& read, cv::Mat* frame, FrameResult* result) {
   if (!overlap_) {
+    int index = -1;
     double time_s = -1;
-    if (!read(frame, &time_s)) return false;
+    if (!read(frame, &index, &time_s)) return false;
     pipeline_->Process(*frame, result, time_s);
+    if (index >= 0) result->frame = index;
     return true;
   }
   // A failed read ends the input; its error is raised once the frames read
   // before it are out, as frame-by-frame processing would.
   auto read_into = [&](Slot* slot) {
+    slot->index = -1;
     slot->time_s = -1;
     if (input_ended_) return false;
     try {
-      if (read(&slot->frame, &slot->time_s)) return true;
+      if (read(&slot->frame, &slot->index, &slot->time_s)) return true;
     } catch (...) {
       deferred_error_ = std::current_exception();
     }
@@ -95,11 +102,7 @@ bool StageOverlap::Next(const ReadFn& read, cv::Mat* frame, FrameResult* result)
   try {
     pipeline_->ProcessDetection(pending_->frame, &pending_->result);
   } catch (...) {
-    if (started) {
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait(lock, [this] { return !busy_; });
-      error_ = nullptr;
-    }
+    if (started) WaitIdle();  // the next frame's error, if any, goes with this one
     pending_ = nullptr;
     input_ended_ = true;
     deferred_error_ = nullptr;
@@ -107,6 +110,7 @@ bool StageOverlap::Next(const ReadFn& read, cv::Mat* frame, FrameResult* result)
   }
   *frame = pending_->frame;
   std::swap(*result, pending_->result);
+  if (pending_->index >= 0) result->frame = pending_->index;
   pending_ = nullptr;
   if (started) {
     // A failure of frame t+1's motion half is raised after frame t is out.

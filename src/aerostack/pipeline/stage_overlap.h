@@ -24,10 +24,11 @@ namespace aerostack {
 
 class StageOverlap {
  public:
-  // Reads the next frame into *frame and its timestamp into *time_s (s since
-  // the first frame; leave < 0 for frame / fps); false at the end of the
-  // input.
-  using ReadFn = std::function<bool(cv::Mat* frame, double* time_s)>;
+  // Reads the next frame into *frame, the input's index of it into *index
+  // (leave < 0 for the pipeline's own count) and its timestamp into *time_s
+  // (s since the first frame; leave < 0 for frame / fps); false at the end
+  // of the input.
+  using ReadFn = std::function<bool(cv::Mat* frame, int* index, double* time_s)>;
 
   // Overlaps when the pipeline's config asks for it (Overlaps()), else runs
   // frame by frame with Pipeline::Process and starts no thread. `pipeline`
@@ -38,9 +39,10 @@ class StageOverlap {
   StageOverlap& operator=(const StageOverlap&) = delete;
 
   // Reads as many frames as needed (one ahead when overlapping) and hands
-  // out the next finished frame: its image in *frame, its result in
-  // *result. False when every frame read has been handed out and the input
-  // has ended. An exception of either half is rethrown here.
+  // out the next finished frame: its image in *frame, its result in *result
+  // (result->frame is the index the read gave, when it gave one). False when
+  // every frame read has been handed out and the input has ended. An
+  // exception of either half is rethrown here.
   bool Next(const ReadFn& read, cv::Mat* frame, FrameResult* result);
 
   // pipeline.overlap_stages, unless pipeline.threads = 1 (one thread asked
@@ -52,10 +54,13 @@ class StageOverlap {
  private:
   struct Slot {
     cv::Mat frame;
+    int index = -1;
     double time_s = -1;
     FrameResult result;
   };
   void StartMotion(Slot* slot);
+  // Waits until the worker is idle and takes its error (null without one).
+  std::exception_ptr WaitIdle();
   void WaitMotion();
   void Loop();
 

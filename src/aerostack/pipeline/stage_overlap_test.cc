@@ -20,11 +20,7 @@ std::vector<cv::Mat> Simulate(const std::string& preset, int frames) {
   options.seed = 3;
   options.width = 960;
   options.height = 540;
-  Simulator sim(options);
-  std::vector<cv::Mat> out;
-  SimulatedFrame f;
-  while (sim.Next(&f)) out.push_back(f.image.clone());
-  return out;
+  return RenderClip(options).frames;
 }
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -80,7 +76,7 @@ void ExpectOverlapMatchesSequential(PipelineConfig config, const std::vector<cv:
   StageOverlap stages(&overlapped);
   ASSERT_TRUE(stages.overlapping());
   size_t read = 0;
-  const StageOverlap::ReadFn next = [&](cv::Mat* frame, double*) {
+  const StageOverlap::ReadFn next = [&](cv::Mat* frame, int*, double*) {
     if (read == frames.size()) return false;
     *frame = frames[read++];
     return true;
@@ -145,7 +141,7 @@ TEST(StageOverlap, ReaderErrorComesAfterEarlierFrames) {
   Pipeline pipeline(config);
   StageOverlap stages(&pipeline);
   size_t read = 0;
-  const StageOverlap::ReadFn next = [&](cv::Mat* frame, double*) {
+  const StageOverlap::ReadFn next = [&](cv::Mat* frame, int*, double*) {
     if (read == 4) throw std::runtime_error("broken input");
     *frame = frames[read++];
     return true;

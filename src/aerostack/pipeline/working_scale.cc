@@ -34,9 +34,8 @@ OrientedBox Scaled(const OrientedBox& b, double sx, double sy) {
 
 }  // namespace
 
-void MapToInput(double sx, double sy, FrameResult* result) {
-  for (Detection& d : result->detections) d.box = Scaled(d.box, sx, sy);
-  MotionFrame& m = result->motion;
+void ScaleMotion(double sx, double sy, MotionFrame* motion) {
+  MotionFrame& m = *motion;
   // H_input = S * H_working * S^-1, S = diag(sx, sy, 1).
   const Homography S(sx, 0, 0, 0, sy, 0, 0, 0, 1);
   const Homography S_inv(1 / sx, 0, 0, 0, 1 / sy, 0, 0, 0, 1);
@@ -54,6 +53,11 @@ void MapToInput(double sx, double sy, FrameResult* result) {
     c.roi_box = Scaled(c.roi_box, sx, sy);
   }
   m.median_residual_px *= 0.5 * (sx + sy);
+}
+
+void MapToInput(double sx, double sy, FrameResult* result) {
+  for (Detection& d : result->detections) d.box = Scaled(d.box, sx, sy);
+  ScaleMotion(sx, sy, &result->motion);
   // image_from_patch: x_input = S * x_working = S * A * x_patch.
   for (PatchInfo& p : result->patches) {
     for (int j = 0; j < 3; ++j) {

@@ -22,5 +22,9 @@ double WorkingScale(const PipelineOptions& options);
 // scale (detections, motion vectors, stationary features, clusters, ROIs,
 // H_curr_from_prev and the patches' image_from_patch) to input pixels.
 void MapToInput(double sx, double sy, FrameResult* result);
+// The motion part of MapToInput: x' = x * sx, y' = y * sy for every
+// coordinate of *motion. With 1 / sx, 1 / sy it takes input pixels back to
+// the working scale.
+void ScaleMotion(double sx, double sy, MotionFrame* motion);
 
 }  // namespace aerostack
