@@ -124,7 +124,7 @@ void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& re
   timings_.dense_ms = watch.ElapsedMs();
 }
 
-bool TrackManager::PredictionMissed(const HomographyEstimate& est) {
+bool TrackManager::PredictionMissed() {
   if (!(options_.lk_adapt_error_px > 0) || !last_registered_) return false;
   // Every 4th inlier is plenty for a median.
   prediction_errors_.clear();
@@ -134,7 +134,7 @@ bool TrackManager::PredictionMissed(const HomographyEstimate& est) {
     const cv::Point2d d = cv::Point2d(good_curr_[j]) - Apply(last_H_, cv::Point2d(good_prev_[j]));
     prediction_errors_.push_back(d.x * d.x + d.y * d.y);
   }
-  if (prediction_errors_.empty() || !est.success) return false;
+  if (prediction_errors_.empty()) return false;
   const auto mid = prediction_errors_.begin() + prediction_errors_.size() / 2;
   std::nth_element(prediction_errors_.begin(), mid, prediction_errors_.end());
   return *mid > options_.lk_adapt_error_px * options_.lk_adapt_error_px;
@@ -260,7 +260,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       }
       est = FitHomography();
       timings_.homography_ms += watch.ElapsedMs();
-      if (est.success) extra_levels_ = PredictionMissed(est) ? 1 : 0;
+      if (est.success) extra_levels_ = PredictionMissed() ? 1 : 0;
       if (est.success || levels >= options_.lk_levels) break;
       levels = options_.lk_levels;
       ++timings_.full_pyramid_retries;

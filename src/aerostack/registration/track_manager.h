@@ -109,9 +109,10 @@ class TrackManager {
   // The homography from the good_* correspondences, without the dense-born
   // tracks if there are any; fills good_inlier_ for all of them.
   HomographyEstimate FitHomography();
-  // True if the previous homography predicted the good_* tracks' inliers
-  // worse than lk_adapt_error_px (median): the next frame gets a level more.
-  bool PredictionMissed(const HomographyEstimate& est);
+  // After a successful fit: true if the previous homography predicted the
+  // good_* tracks' inliers worse than lk_adapt_error_px (median), so the
+  // next frame gets a level more.
+  bool PredictionMissed();
   // Up to `budget` corners at DenseMinDistance() in the tiles around the
   // dense hints, appended to fresh_.
   void DetectDense(const cv::Mat& gray, const RegistrationResult& result, int budget);
