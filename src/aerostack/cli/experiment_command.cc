@@ -134,16 +134,12 @@ CommandRun SetUp(CLI::App* sub) {
         if (a.key.rfind("simulation.", 0) == 0) continue;  // applied when the sequence was made
         ApplyAssignment(a.key + "=" + a.value, sets);
       }
-      o.all.EndGsdCapture();
+      o.all.EndGsdCapture(seq.estimate_gsd);
       // Cells run in parallel; each pipeline stays on one thread.
       o.all.pipeline.pipeline.threads = 1;
       o.all.Check();
       auto source = FrameSource::Open(seq.input, o.all.input);
-      if (seq.gsd <= 0) {
-        PipelineFlags flags;
-        if (seq.estimate_gsd) flags.gsd = "auto";
-        ResolveInputParameters(seq.input, *source, flags, &o.all);
-      }
+      if (seq.gsd <= 0) ResolveInputParameters(seq.input, *source, PipelineFlags{}, &o.all);
       RunOutputs outputs;
       outputs.progress = false;
       const PipelineRunSummary run = RunPipeline(o.all.pipeline, source.get(), outputs);

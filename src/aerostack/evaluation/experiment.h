@@ -86,8 +86,9 @@ struct SequenceSpec {
   std::string input;
   std::string gt;
   bool one_based = false;
-  // gsd = "auto": the GSD is estimated from the footage (gsd_estimate.h),
-  // as `aerostack detect --gsd auto` does.
+  // gsd = "auto": the GSD is estimated from the footage (gsd_estimate.h)
+  // even when the experiment's base config gives one, as `aerostack detect
+  // --gsd auto` does; without a GSD anywhere it is estimated anyway.
   bool estimate_gsd = false;
 };
 
