@@ -24,7 +24,7 @@ target_link_libraries(aerostack PRIVATE
 set_target_properties(aerostack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # End-to-end tests of the binary (bad input, round trips, SIGINT).
-aerostack_add_test(NAME cli/cli_test SOURCES cli_test.cc DEPS aerostack_util opencv_imgcodecs opencv_videoio)
+aerostack_add_test(NAME cli/cli_test SOURCES cli_test.cc DEPS aerostack_util aerostack_tracking opencv_imgcodecs opencv_videoio)
 if(AEROSTACK_BUILD_TESTS)
   set_property(TEST cli/cli_test APPEND PROPERTY ENVIRONMENT "AEROSTACK_BINARY=$<TARGET_FILE:aerostack>")
   set_property(TEST cli/cli_test APPEND PROPERTY ENVIRONMENT "AEROSTACK_CONFIGS_DIR=${PROJECT_SOURCE_DIR}/configs")

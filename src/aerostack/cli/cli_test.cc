@@ -20,6 +20,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aerostack/tracking/track_file.h"
 #include "aerostack/util/test_support.h"
 
 namespace aerostack {
@@ -236,22 +237,6 @@ TEST_F(CliTest, SimulateDetectEvalRoundTrip) {
   EXPECT_THAT(eval.out, HasSubstr("merged"));
 }
 
-// Reads the mean speed (km/h) and duration (s) of each track in a --tracks
-// CSV (id,first_frame,last_frame,frames,duration_s,mean_speed_kmh,...).
-std::map<int, std::pair<double, double>> ReadTrackSpeeds(const std::string& path) {
-  std::map<int, std::pair<double, double>> out;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (cells.size() >= 6) out[std::stoi(cells[0])] = {std::stod(cells[5]), std::stod(cells[4])};
-  }
-  return out;
-}
-
 TEST_F(CliTest, TrackTakesFrameTimesFromTheJsonLines) {
   ASSERT_EQ(Aerostack("simulate --preset calm --frames 80 --seed 1 --size 640x360 --out " + dir_ +
                       "/sim").exit_code, 0);
@@ -280,17 +265,20 @@ TEST_F(CliTest, TrackTakesFrameTimesFromTheJsonLines) {
   const CommandOutput slow = Aerostack("track --det " + dir_ + "/slow.jsonl" + common + dir_ +
                                        "/t2.csv --tracks " + dir_ + "/t2_tracks.csv");
   ASSERT_EQ(slow.exit_code, 0) << slow.out;
-  const auto fast_tracks = ReadTrackSpeeds(dir_ + "/t1_tracks.csv");
-  const auto slow_tracks = ReadTrackSpeeds(dir_ + "/t2_tracks.csv");
+  std::map<int, TrackSummary> slow_tracks;
+  for (const TrackSummary& t : ReadTrackFile(dir_ + "/t2_tracks.csv")) slow_tracks[t.id] = t;
+  const std::vector<TrackSummary> fast_tracks = ReadTrackFile(dir_ + "/t1_tracks.csv");
   ASSERT_GE(fast_tracks.size(), 2u);
   ASSERT_EQ(fast_tracks.size(), slow_tracks.size());
-  for (const auto& [id, fast] : fast_tracks) {
-    ASSERT_TRUE(slow_tracks.count(id)) << "track " << id;
-    const auto& s = slow_tracks.at(id);
+  for (const TrackSummary& fast : fast_tracks) {
+    ASSERT_TRUE(slow_tracks.count(fast.id)) << "track " << fast.id;
+    const TrackSummary& s = slow_tracks.at(fast.id);
     // Twice the time for the same path: twice the duration, about half the
     // speed (the Kalman filter's noise per step is not scaled exactly).
-    EXPECT_NEAR(s.second, 2 * fast.second, 0.01) << "track " << id;
-    if (fast.first > 5) EXPECT_NEAR(s.first / fast.first, 0.5, 0.1) << "track " << id;
+    EXPECT_NEAR(s.duration_s, 2 * fast.duration_s, 0.01) << "track " << fast.id;
+    if (fast.mean_speed_kmh > 5) {
+      EXPECT_NEAR(s.mean_speed_kmh / fast.mean_speed_kmh, 0.5, 0.1) << "track " << fast.id;
+    }
   }
   // Timestamps that go backwards are bad input.
   {
