@@ -4,10 +4,37 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
+#include <vector>
 
 namespace aerostack::testing {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Directories MakeTempDir made for the running test.
+std::vector<fs::path>& TempDirsOfCurrentTest() {
+  static std::vector<fs::path> dirs;
+  return dirs;
+}
+
+class TempDirCleanup : public ::testing::EmptyTestEventListener {
+ public:
+  void OnTestEnd(const ::testing::TestInfo& info) override {
+    for (const fs::path& dir : TempDirsOfCurrentTest()) {
+      if (info.result()->Failed()) {
+        std::cerr << "kept the failed test's directory " << dir.string() << "\n";
+      } else {
+        std::error_code ec;
+        fs::remove_all(dir, ec);
+      }
+    }
+    TempDirsOfCurrentTest().clear();
+  }
+};
+
+}  // namespace
 
 std::optional<std::string> SharedDataPath(const std::string& relative) {
   const char* env = std::getenv("AEROSTACK_SHARED");
@@ -25,7 +52,12 @@ std::string MakeTempDir() {
   fs::path dir = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  TempDirsOfCurrentTest().push_back(dir);
   return dir.string();
+}
+
+void InstallTempDirCleanup() {
+  ::testing::UnitTest::GetInstance()->listeners().Append(new TempDirCleanup);
 }
 
 }  // namespace aerostack::testing
