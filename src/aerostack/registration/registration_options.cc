@@ -72,6 +72,13 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
            "start KLT at the position predicted by the previous homography");
   set->Add("history_frames", &history_frames,
            "positions kept per track (>= motion.residual_frames + 1)", Range{2, 1000});
+  set->Add("plane_test_frames", &plane_test_frames,
+           "tracks that moved against the chained homographies over this many frames stay "
+           "out of the next fit (0 = off)",
+           Range{0, 1000});
+  set->Add("plane_test_px", &plane_test_px,
+           "residual over plane_test_frames that keeps a track out of the fit, px",
+           Range{0.0, 1000.0});
   set->AddEnum("method", &method, "robust homography estimator",
                {HomographyMethod::kRansac, HomographyMethod::kMagsac});
   set->Add("ransac_threshold_px", &ransac_threshold_px, "inlier threshold of the robust fit, px",
@@ -101,6 +108,8 @@ void RegistrationOptions::Check() const {
   CheckOption(lk_window % 2 == 1, kSection, "lk_window", lk_window, "must be odd");
   CheckOption(DenseMinDistance() <= min_distance_px, kSection, "dense_min_distance_px",
               dense_min_distance_px, "must not exceed registration.min_distance_px");
+  CheckOption(plane_test_frames < history_frames, kSection, "plane_test_frames",
+              plane_test_frames, "must be below registration.history_frames");
   CheckOption(subpix_half_window < border_px, kSection, "subpix_half_window", subpix_half_window,
               "must be smaller than registration.border_px");
 }

@@ -129,6 +129,20 @@ struct RegistrationOptions {
   int history_frames = 16;
 
   // --- Homography (METHOD.md 2.3) ---
+  // Ground-plane test over several frames [GUESS, not in the paper]: a track
+  // whose position plane_test_frames back (or as far back as it and the
+  // chained homographies reach), mapped through them, misses its current
+  // position by more than plane_test_px is left out of the next frame's
+  // homography fit (0 frames = off). One frame step cannot tell slow vehicles
+  // from the ground: at the working scale (0.25 m/px) and 30 Hz a car at
+  // 25 km/h moves less than the 1 px RANSAC threshold per frame, so the
+  // crowd at an intersection pulls the fit (UAVDT M0703: 0.6 px per frame at
+  // the image centre against its background-only homographies). Over 10
+  // frames a car at 5 km/h moves 1.9 px there, while ground points stay
+  // within KLT noise; elevated structure whose parallax accumulates leaves
+  // the fit too. If the remaining tracks do not register, the fit uses all.
+  int plane_test_frames = 10;
+  double plane_test_px = 1.0;
   HomographyMethod method = HomographyMethod::kRansac;
   // Inlier threshold of the robust fit, px (METHOD.md: 1.0).
   double ransac_threshold_px = 1.0;

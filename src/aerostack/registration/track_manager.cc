@@ -35,6 +35,7 @@ TrackManager::TrackManager(const RegistrationOptions& options)
 void TrackManager::DropAllTracks() {
   ids_.clear();
   dense_born_.clear();
+  off_plane_.clear();
   lengths_.clear();
   history_.clear();
   inlier_.clear();
@@ -140,19 +141,13 @@ bool TrackManager::PredictionMissed() {
   return *mid > options_.lk_adapt_error_px * options_.lk_adapt_error_px;
 }
 
-HomographyEstimate TrackManager::FitHomography() {
-  const bool any_dense = std::any_of(good_index_.begin(), good_index_.end(),
-                                     [&](int i) { return dense_born_[i] != 0; });
-  if (!any_dense) return EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
-  // Tracks from the dense pass crowd the edges of moving objects, whose KLT
-  // windows drag them along by a fraction of a pixel: they would pull the
-  // fit. The homography comes from the other tracks; a dense track is an
-  // inlier if it lies within ransac_threshold_px of the fit.
+template <typename Excluded>
+HomographyEstimate TrackManager::FitWithout(Excluded excluded) {
   fit_prev_.clear();
   fit_curr_.clear();
   const int m = static_cast<int>(good_index_.size());
   for (int j = 0; j < m; ++j) {
-    if (dense_born_[good_index_[j]]) continue;
+    if (excluded(good_index_[j])) continue;
     fit_prev_.push_back(good_prev_[j]);
     fit_curr_.push_back(good_curr_[j]);
   }
@@ -160,7 +155,7 @@ HomographyEstimate TrackManager::FitHomography() {
   good_inlier_.assign(m, 0);
   const double t2 = options_.ransac_threshold_px * options_.ransac_threshold_px;
   for (int j = 0, f = 0; j < m; ++j) {
-    if (!dense_born_[good_index_[j]]) {
+    if (!excluded(good_index_[j])) {
       good_inlier_[j] = f < static_cast<int>(fit_inlier_.size()) && fit_inlier_[f];
       ++f;
     } else if (est.success) {
@@ -170,6 +165,66 @@ HomographyEstimate TrackManager::FitHomography() {
     }
   }
   return est;
+}
+
+HomographyEstimate TrackManager::FitHomography() {
+  // Tracks from the dense pass crowd the edges of moving objects, whose KLT
+  // windows drag them along by a fraction of a pixel, and off-plane tracks
+  // moved against the camera motion over the last frames: both would pull
+  // the fit, so it comes from the other tracks.
+  bool any_dense = false, any_off_plane = false;
+  for (int i : good_index_) {
+    any_dense |= dense_born_[i] != 0;
+    any_off_plane |= off_plane_[i] != 0;
+  }
+  if (any_off_plane) {
+    HomographyEstimate est =
+        FitWithout([&](int i) { return dense_born_[i] != 0 || off_plane_[i] != 0; });
+    if (est.success) return est;
+  }
+  if (any_dense) return FitWithout([&](int i) { return dense_born_[i] != 0; });
+  return EstimateHomography(options_, good_prev_, good_curr_, size_, &good_inlier_);
+}
+
+void TrackManager::TestGroundPlane() {
+  const int n = size();
+  off_plane_.assign(n, 0);
+  const int k = std::min(options_.plane_test_frames, chain_depth_);
+  if (k < 1) return;
+  // frame_count_ is not yet advanced: the current frame is in its slot.
+  auto then = [&](int i, int depth) {
+    return history_[static_cast<size_t>(i) * hist_len_ + Slot(frame_count_ - depth)];
+  };
+  // Tracks followed for k frames: a robust fit of their k-frame displacement
+  // finds the ground plane on its own, so an error of the chained one-frame
+  // fits (the first frames of a clip, before this test could act) does not
+  // carry over.
+  plane_index_.clear();
+  plane_prev_.clear();
+  plane_curr_.clear();
+  for (int i = 0; i < n; ++i) {
+    if (lengths_[i] < k) continue;
+    plane_index_.push_back(i);
+    plane_prev_.push_back(then(i, k));
+    plane_curr_.push_back(curr_[i]);
+  }
+  RegistrationOptions plane_options = options_;
+  plane_options.ransac_threshold_px = options_.plane_test_px;
+  const bool fitted =
+      EstimateHomography(plane_options, plane_prev_, plane_curr_, size_, &plane_inlier_).success;
+  if (fitted) {
+    for (size_t j = 0; j < plane_index_.size(); ++j) off_plane_[plane_index_[j]] = !plane_inlier_[j];
+  }
+  // Younger tracks, and every track if that fit failed: the chained
+  // homographies over as many frames as the track has.
+  const double t2 = options_.plane_test_px * options_.plane_test_px;
+  for (int i = 0; i < n; ++i) {
+    if (fitted && lengths_[i] >= k) continue;
+    const int depth = std::min(k, lengths_[i]);
+    if (depth < 1) continue;
+    const cv::Point2d d = cv::Point2d(curr_[i]) - Apply(chain_[depth], cv::Point2d(then(i, depth)));
+    off_plane_[i] = !(d.x * d.x + d.y * d.y <= t2);
+  }
 }
 
 void TrackManager::StartTracks(const cv::Mat& gray, const RegistrationResult& result) {
@@ -183,6 +238,7 @@ void TrackManager::StartTracks(const cv::Mat& gray, const RegistrationResult& re
   for (size_t k = 0; k < fresh_.size(); ++k) {
     const cv::Point2f& p = fresh_[k];
     dense_born_.push_back(k >= regular);
+    off_plane_.push_back(0);
     ids_.push_back(next_id_++);
     lengths_.push_back(0);
     history_.resize(history_.size() + hist_len_, p);
@@ -380,6 +436,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
         Homography H = est.H_curr_from_prev * chain_[k - 1];
         chain_[k] = H * (1.0 / H(2, 2));
       }
+      TestGroundPlane();
       last_registered_ = true;
       last_H_ = est.H_curr_from_prev;
     } else {

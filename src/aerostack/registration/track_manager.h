@@ -14,7 +14,9 @@
 // live track is (corner_detector.h), up to max_features tracks; near the
 // hints of SetDenseHints (moving features of the previous frame) they may be
 // closer (dense_min_distance_px), up to dense_max_features more tracks.
-// Tracks from that dense pass are not used for the homography.
+// Tracks from that dense pass are not used for the homography, nor are the
+// tracks that moved against the chained homographies over the last
+// plane_test_frames (vehicles, parallax; registration_options.h).
 //
 // If a frame cannot be registered, all tracks are dropped and restarted from
 // corners of that frame, so the next frame can register again; chained
@@ -94,6 +96,9 @@ class TrackManager {
   const std::vector<cv::Point2f>& positions() const { return curr_; }
   // True if track i was started by the dense pass around the hints.
   bool dense_born(int i) const { return dense_born_[i] != 0; }
+  // True if track i failed the ground-plane test in the current frame (it
+  // stays out of the next frame's homography fit).
+  bool off_plane(int i) const { return off_plane_[i] != 0; }
   // Homography inlier in the current frame (false for new tracks).
   bool inlier(int i) const { return inlier_[i] != 0; }
   // Chained homography x_t = H * x_{t-k}, 0 <= k <= chain_depth().
@@ -107,8 +112,18 @@ class TrackManager {
   void DropAllTracks();
   void StartTracks(const cv::Mat& gray, const RegistrationResult& result);
   // The homography from the good_* correspondences, without the dense-born
-  // tracks if there are any; fills good_inlier_ for all of them.
+  // and off-plane tracks if there are any (without the dense-born ones only,
+  // if the rest do not register); fills good_inlier_ for all of them.
   HomographyEstimate FitHomography();
+  // Fit on the good_* tracks for which excluded(track index) is false;
+  // the others are inliers if they lie within ransac_threshold_px of it.
+  template <typename Excluded>
+  HomographyEstimate FitWithout(Excluded excluded);
+  // After the tracks and the chain moved to the current frame: off_plane_
+  // from the residual over up to plane_test_frames (a robust fit over that
+  // baseline for the tracks that long, the chained homographies for the
+  // younger ones).
+  void TestGroundPlane();
   // After a successful fit: true if the previous homography predicted the
   // good_* tracks' inliers worse than lk_adapt_error_px (median), so the
   // next frame gets a level more.
@@ -135,6 +150,7 @@ class TrackManager {
   // Track state (structure of arrays, index = track).
   std::vector<int64_t> ids_;
   std::vector<uint8_t> dense_born_;  // 1: started by the dense pass
+  std::vector<uint8_t> off_plane_;   // 1: failed the ground-plane test
   std::vector<int> lengths_;
   std::vector<cv::Point2f> history_;  // hist_len_ entries per track
   std::vector<uchar> inlier_;
@@ -148,6 +164,9 @@ class TrackManager {
   std::vector<uint8_t> dense_born_next_;
   std::vector<cv::Point2f> fit_prev_, fit_curr_;
   std::vector<uchar> fit_inlier_;
+  std::vector<int> plane_index_;
+  std::vector<cv::Point2f> plane_prev_, plane_curr_;
+  std::vector<uchar> plane_inlier_;
   std::vector<int> lengths_next_;
   std::vector<cv::Point2f> history_next_;
   std::vector<cv::Point2f> fresh_;

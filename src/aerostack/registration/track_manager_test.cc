@@ -283,6 +283,67 @@ TEST(TrackManagerTest, DenseHintsAllowCloserCornersOnlyNearThem) {
   EXPECT_LT(errors.back(), 0.2);
 }
 
+// A jam of slow vehicles (0.4 px/frame, below the 1 px RANSAC threshold)
+// covering a large part of the view: one frame step cannot tell them from
+// the ground, ten frames can. With the ground-plane test their tracks stay
+// out of the fit and the homography keeps to the true camera motion;
+// without it they pull the fit towards their own motion.
+TEST(TrackManagerTest, SlowVehiclesLeaveTheFitThroughTheGroundPlaneTest) {
+  std::vector<testing::SceneVehicle> jam;
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 9; ++col)
+      jam.push_back({{240.0 + 48 * col, 250.0 + 48 * row}, {0.4, 0.0}, {40, 20}});
+  const SyntheticScene scene(SyntheticScene::Texture({900, 700}, 3), {480, 360}, {1.3, -0.7},
+                             0.002, 1.001, jam);
+  auto run = [&](int plane_test_frames, double* off_plane_on_vehicles,
+                 double* off_plane_on_ground) {
+    RegistrationOptions options;
+    options.max_features = 2500;
+    options.plane_test_frames = plane_test_frames;
+    TrackManager tracks(options);
+    std::vector<double> errors;
+    int vehicle_tracks = 0, vehicle_off = 0, ground_tracks = 0, ground_off = 0;
+    for (int t = 0; t < 40; ++t) {
+      const auto frame = scene.Render(t);
+      const RegistrationResult r = tracks.Process(frame.image);
+      if (t == 0) continue;
+      EXPECT_TRUE(r.registered) << "frame " << t << ": " << r.failure;
+      if (t < 20) continue;
+      errors.push_back(CornerError(r.H_curr_from_prev, frame.H_curr_from_prev, frame.image.size()));
+      for (int i = 0; i < tracks.size(); ++i) {
+        if (tracks.length(i) < options.plane_test_frames) continue;
+        const cv::Point2d p(tracks.position(i));
+        bool on_vehicle = false, near_vehicle = false;
+        for (const cv::Point2d& c : frame.vehicle_centres) {
+          const cv::Point2d d = p - c;
+          on_vehicle |= std::abs(d.x) < 17 && std::abs(d.y) < 7;
+          near_vehicle |= std::abs(d.x) < 26 && std::abs(d.y) < 14;
+        }
+        if (on_vehicle) {
+          ++vehicle_tracks;
+          vehicle_off += tracks.off_plane(i);
+        } else if (!near_vehicle) {
+          ++ground_tracks;
+          ground_off += tracks.off_plane(i);
+        }
+      }
+    }
+    if (off_plane_on_vehicles != nullptr) {
+      *off_plane_on_vehicles = static_cast<double>(vehicle_off) / std::max(1, vehicle_tracks);
+      *off_plane_on_ground = static_cast<double>(ground_off) / std::max(1, ground_tracks);
+    }
+    std::sort(errors.begin(), errors.end());
+    return errors[errors.size() / 2];
+  };
+  double on_vehicles = 0, on_ground = 1;
+  const double with_test = run(10, &on_vehicles, &on_ground);
+  const double without_test = run(0, nullptr, nullptr);
+  EXPECT_LT(with_test, 0.05);
+  EXPECT_GT(without_test, 3 * with_test);
+  EXPECT_GT(on_vehicles, 0.9);
+  EXPECT_LT(on_ground, 0.05);
+}
+
 TEST(TrackManagerTest, OptionsAreChecked) {
   RegistrationOptions options;
   options.dense_min_distance_px = options.min_distance_px + 1;
@@ -292,6 +353,9 @@ TEST(TrackManagerTest, OptionsAreChecked) {
   EXPECT_THROW(TrackManager{options}, Error);
   options = {};
   options.max_fb_error_px = -1;
+  EXPECT_THROW(TrackManager{options}, Error);
+  options = {};
+  options.plane_test_frames = options.history_frames;
   EXPECT_THROW(TrackManager{options}, Error);
 }
 
