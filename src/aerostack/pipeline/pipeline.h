@@ -89,10 +89,13 @@ struct PipelineOptions {
   double fps = 25.0;
   // Input finer than this is resampled to it before any stage runs, and the
   // results are mapped back (working_scale.h), m/px; 0 = never resample.
-  // 0.25 m/px: cars ~18 px long, the size the stages are designed for (the
-  // paper's footage is 0.3 m/px, the detector model 0.3) with a little more
-  // detail for the segmentation [GUESS].
-  double working_gsd_m_per_px = 0.25;
+  // 0.2 m/px: cars ~22 px long, near the size the stages are designed for
+  // (the paper's footage and the detector model are 0.3 m/px) with more
+  // corners per car and a finer registration than 0.25 (UAVDT, detector with
+  // median stacking: f 0.833 against 0.788 on M0703, 0.771 against 0.756 on
+  // M1303; 0.15 gave 0.830 and 0.772 for 1.8 times the pixels;
+  // docs/measurements.md) [GUESS, measured].
+  double working_gsd_m_per_px = 0.2;
   // Worker threads for per-patch detection and OpenCV; 0 = all cores.
   int threads = 0;
   // The runner computes frame t+1's registration and motion vectors while

@@ -1,13 +1,20 @@
 // The working scale: coordinates found on the resampled frame map back to the
-// input exactly (hand-computed cases), and a simulated clip of fine GSD is
+// input exactly (hand-computed cases), a simulated clip of fine GSD is
 // detected as well through the working scale as at its own resolution,
-// against the simulator's exact ground truth.
+// against the simulator's exact ground truth, and on real low-UAV footage the
+// camera motion found at the working scale follows the clip's independent
+// background-only homographies.
 #include "aerostack/pipeline/working_scale.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "aerostack/evaluation/sequence_evaluation.h"
+#include "aerostack/io/frame_source.h"
+#include "aerostack/io/homography_io.h"
 #include "aerostack/simulation/simulator.h"
+#include "aerostack/util/test_support.h"
 
 namespace aerostack {
 namespace {
@@ -116,6 +123,79 @@ TEST(WorkingScale, FineFootageIsDetectedAtTheWorkingScale) {
               working.precision, working.recall);
   EXPECT_GT(working.f_score, 0.7);
   EXPECT_GT(working.f_score, native.f_score - 0.1);
+}
+
+// Worst distance between where two homographies put the image corners and
+// centre, input px.
+double WorstPointError(const Homography& A, const Homography& B, cv::Size size) {
+  const double w = size.width - 1, h = size.height - 1;
+  double worst = 0;
+  for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(w, 0), cv::Point2d(0, h),
+                              cv::Point2d(w, h), cv::Point2d(w / 2, h / 2)}) {
+    worst = std::max(worst, cv::norm(Apply(A, p) - Apply(B, p)));
+  }
+  return worst;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// UAVDT M0703 (1024x540, cars ~78 px long: 0.058 m/px) through the
+// pipeline: resampled to the default working scale of 0.2 m/px (297x157),
+// where the cars are ~23 px long and most of the intersection's traffic
+// moves by less than the 1 px RANSAC threshold per frame. The camera motion, mapped
+// back to input pixels, is compared over the first 300 frames with the
+// clip's homographies, fitted on background features only (median inlier
+// error 0.07 px), per frame and chained over 10 frames.
+TEST(WorkingScale, RealLowUavCameraMotionFollowsTheGround) {
+  const auto video = testing::SharedDataPath("data/uavdt/M0703/video.mp4");
+  const auto truth_file = testing::SharedDataPath("data/uavdt/M0703/homographies.txt");
+  if (!video || !truth_file) GTEST_SKIP() << "../shared/data/uavdt/M0703 not found";
+  const std::map<int, Homography> truth = ReadHomographies(*truth_file);
+  PipelineConfig config;
+  config.pipeline.gsd_m_per_px = 0.058;
+  config.pipeline.fps = 30;
+  config.pipeline.stacking = StackingMode::kOff;
+  config.pipeline.threads = 1;
+  Pipeline pipeline(config);
+  auto source = FrameSource::Open(*video);
+  std::vector<Homography> estimated;
+  cv::Mat gray;
+  FrameResult result;
+  cv::Size size;
+  while (estimated.size() < 300 && source->Read(&gray)) {
+    size = gray.size();
+    pipeline.Process(gray, &result);
+    if (result.frame > 0) {
+      ASSERT_TRUE(result.motion.registered) << "frame " << result.frame;
+    }
+    estimated.push_back(result.frame > 0 ? result.motion.H_curr_from_prev : Homography::eye());
+  }
+  ASSERT_EQ(estimated.size(), 300u);
+  std::vector<double> step_errors, chained_errors;
+  for (int t = 1; t < 300; ++t) {
+    step_errors.push_back(WorstPointError(estimated[t], truth.at(t), size));
+    if (t < 10) continue;
+    Homography A = Homography::eye(), B = Homography::eye();
+    for (int k = t - 9; k <= t; ++k) {
+      A = estimated[k] * A;
+      B = truth.at(k) * B;
+    }
+    chained_errors.push_back(WorstPointError(A, B, size));
+  }
+  const double step = Median(step_errors), chained = Median(chained_errors);
+  std::printf("M0703 at the working scale: worst corner or centre error against the background "
+              "homographies, median over frames: %.3f px per frame, %.3f px over 10 frames\n",
+              step, chained);
+  // Measured 0.31 and 3.0 px; without the ground-plane test
+  // (registration.plane_test_frames = 0) the slow traffic pulls the fit to
+  // 2.2 and 21 px. Bounds: a seventh of the 1 px RANSAC threshold at the
+  // working scale (3.4 input px) per frame, and over 10 frames less than the
+  // 8 px a car at 5 km/h moves.
+  EXPECT_LT(step, 0.5);
+  EXPECT_LT(chained, 5.0);
 }
 
 }  // namespace
