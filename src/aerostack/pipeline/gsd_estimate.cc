@@ -37,6 +37,19 @@ void GsdEstimateOptions::Check() const {
 
 namespace {
 
+// The best positive score among `boxes` (0 without one); adds the positive
+// ones to *positives.
+template <typename Boxes>
+double BestPositiveScore(const Boxes& boxes, int* positives) {
+  double best = 0;
+  for (const auto& b : boxes) {
+    if (b.score <= 0) continue;
+    ++*positives;
+    best = std::max(best, static_cast<double>(b.score));
+  }
+  return best;
+}
+
 // The pipeline that probes hypothesis `gsd`: the detector at its base scale,
 // stacking off.
 PipelineConfig ProbeConfig(const PipelineConfig& base, double gsd) {
@@ -59,13 +72,7 @@ GsdHypothesisResult Measure(const PipelineConfig& base, const std::vector<cv::Ma
   double best_sum = 0;
   for (const cv::Mat& frame : frames) {
     pipeline.Process(frame, &result);
-    double best = 0;
-    for (const Detection& d : result.detections) {
-      if (d.score <= 0) continue;
-      ++r.detections;
-      best = std::max(best, d.score);
-    }
-    best_sum += best;
+    best_sum += BestPositiveScore(result.detections, &r.detections);
   }
   if (!frames.empty()) r.evidence = best_sum / static_cast<double>(frames.size());
   return r;
@@ -106,13 +113,7 @@ std::vector<GsdHypothesisResult> MeasureFine(const PipelineConfig& base,
       for (size_t k = 0; k < detectors.size(); ++k) {
         boxes.clear();
         detectors[k]->Detect(*patch, &boxes);
-        double best = 0;
-        for (const ScoredBox& b : boxes) {
-          if (b.score <= 0) continue;
-          ++fine[k].detections;
-          best = std::max(best, b.score);
-        }
-        fine[k].evidence += best;
+        fine[k].evidence += BestPositiveScore(boxes, &fine[k].detections);
       }
     }
   }

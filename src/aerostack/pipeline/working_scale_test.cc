@@ -14,6 +14,7 @@
 #include "aerostack/io/frame_source.h"
 #include "aerostack/io/homography_io.h"
 #include "aerostack/simulation/simulator.h"
+#include "aerostack/util/statistics.h"
 #include "aerostack/util/test_support.h"
 
 namespace aerostack {
@@ -128,18 +129,14 @@ TEST(WorkingScale, FineFootageIsDetectedAtTheWorkingScale) {
 // Worst distance between where two homographies put the image corners and
 // centre, input px.
 double WorstPointError(const Homography& A, const Homography& B, cv::Size size) {
-  const double w = size.width - 1, h = size.height - 1;
+  std::vector<cv::Point2d> a = MappedCorners(A, size.width, size.height);
+  std::vector<cv::Point2d> b = MappedCorners(B, size.width, size.height);
+  const cv::Point2d centre(0.5 * size.width, 0.5 * size.height);
+  a.push_back(Apply(A, centre));
+  b.push_back(Apply(B, centre));
   double worst = 0;
-  for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(w, 0), cv::Point2d(0, h),
-                              cv::Point2d(w, h), cv::Point2d(w / 2, h / 2)}) {
-    worst = std::max(worst, cv::norm(Apply(A, p) - Apply(B, p)));
-  }
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, cv::norm(a[i] - b[i]));
   return worst;
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 // UAVDT M0703 (1024x540, cars ~78 px long: 0.058 m/px) through the
@@ -185,7 +182,7 @@ TEST(WorkingScale, RealLowUavCameraMotionFollowsTheGround) {
     }
     chained_errors.push_back(WorstPointError(A, B, size));
   }
-  const double step = Median(step_errors), chained = Median(chained_errors);
+  const double step = Median(&step_errors), chained = Median(&chained_errors);
   std::printf("M0703 at the working scale: worst corner or centre error against the background "
               "homographies, median over frames: %.3f px per frame, %.3f px over 10 frames\n",
               step, chained);

@@ -21,13 +21,20 @@ RegistrationOptions DenseOptions(RegistrationOptions options) {
   return options;
 }
 
+// The ground-plane test's fit: the options' with its own inlier threshold.
+RegistrationOptions PlaneTestOptions(RegistrationOptions options) {
+  options.ransac_threshold_px = options.plane_test_px;
+  return options;
+}
+
 }  // namespace
 
 TrackManager::TrackManager(const RegistrationOptions& options)
     : options_(options),
       hist_len_(options.history_frames),
       corners_(options),
-      dense_corners_(DenseOptions(options)) {
+      dense_corners_(DenseOptions(options)),
+      plane_options_(PlaneTestOptions(options)) {
   options_.Check();
   chain_.assign(hist_len_, Homography::eye());
 }
@@ -191,10 +198,9 @@ void TrackManager::TestGroundPlane() {
   off_plane_.assign(n, 0);
   const int k = std::min(options_.plane_test_frames, chain_depth_);
   if (k < 1) return;
-  // frame_count_ is not yet advanced: the current frame is in its slot.
-  auto then = [&](int i, int depth) {
-    return history_[static_cast<size_t>(i) * hist_len_ + Slot(frame_count_ - depth)];
-  };
+  // frame_count_ advances after this frame, so until then position(i, k)
+  // is the position k + 1 frames back, as for the backward check's
+  // candidates.
   // Tracks followed for k frames: a robust fit of their k-frame displacement
   // finds the ground plane on its own, so an error of the chained one-frame
   // fits (the first frames of a clip, before this test could act) does not
@@ -205,13 +211,11 @@ void TrackManager::TestGroundPlane() {
   for (int i = 0; i < n; ++i) {
     if (lengths_[i] < k) continue;
     plane_index_.push_back(i);
-    plane_prev_.push_back(then(i, k));
+    plane_prev_.push_back(position(i, k - 1));
     plane_curr_.push_back(curr_[i]);
   }
-  RegistrationOptions plane_options = options_;
-  plane_options.ransac_threshold_px = options_.plane_test_px;
   const bool fitted =
-      EstimateHomography(plane_options, plane_prev_, plane_curr_, size_, &plane_inlier_).success;
+      EstimateHomography(plane_options_, plane_prev_, plane_curr_, size_, &plane_inlier_).success;
   if (fitted) {
     for (size_t j = 0; j < plane_index_.size(); ++j) off_plane_[plane_index_[j]] = !plane_inlier_[j];
   }
@@ -222,7 +226,8 @@ void TrackManager::TestGroundPlane() {
     if (fitted && lengths_[i] >= k) continue;
     const int depth = std::min(k, lengths_[i]);
     if (depth < 1) continue;
-    const cv::Point2d d = cv::Point2d(curr_[i]) - Apply(chain_[depth], cv::Point2d(then(i, depth)));
+    const cv::Point2d d =
+        cv::Point2d(curr_[i]) - Apply(chain_[depth], cv::Point2d(position(i, depth - 1)));
     off_plane_[i] = !(d.x * d.x + d.y * d.y <= t2);
   }
 }

@@ -136,6 +136,7 @@ class TrackManager {
   int hist_len_;  // positions kept per track
   CornerDetector corners_;
   CornerDetector dense_corners_;  // min_distance_px = DenseMinDistance()
+  RegistrationOptions plane_options_;  // ransac_threshold_px = plane_test_px
   cv::Size size_;
   long long frame_count_ = 0;  // frames consumed since construction
   int frame_index_ = -1;
