@@ -79,6 +79,9 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
   set->Add("plane_test_px", &plane_test_px,
            "residual over plane_test_frames that keeps a track out of the fit, px",
            Range{0.0, 1000.0});
+  set->Add("plane_test_fit_tracks", &plane_test_fit_tracks,
+           "most tracks the ground-plane test's robust fit uses (all are tested against it)",
+           Range{8, 10000000});
   set->AddEnum("method", &method, "robust homography estimator",
                {HomographyMethod::kRansac, HomographyMethod::kMagsac});
   set->Add("ransac_threshold_px", &ransac_threshold_px, "inlier threshold of the robust fit, px",

@@ -143,6 +143,11 @@ struct RegistrationOptions {
   // the fit too. If the remaining tracks do not register, the fit uses all.
   int plane_test_frames = 10;
   double plane_test_px = 1.0;
+  // The test's robust fit uses at most this many of the tracks (evenly
+  // spaced in track order), and every track is then tested against it: a
+  // homography has 8 degrees of freedom, and 1000 spread tracks pin it far
+  // below the KLT noise, for a third of the cost at 1920x1080 [GUESS].
+  int plane_test_fit_tracks = 1000;
   HomographyMethod method = HomographyMethod::kRansac;
   // Inlier threshold of the robust fit, px (METHOD.md: 1.0).
   double ransac_threshold_px = 1.0;

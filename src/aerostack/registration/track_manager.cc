@@ -201,34 +201,40 @@ void TrackManager::TestGroundPlane() {
   // frame_count_ advances after this frame, so until then position(i, k)
   // is the position k + 1 frames back, as for the backward check's
   // candidates.
+  const double t2 = options_.plane_test_px * options_.plane_test_px;
+  auto misses = [&](const Homography& H, cv::Point2f then, cv::Point2f now) {
+    const cv::Point2d d = cv::Point2d(now) - Apply(H, cv::Point2d(then));
+    return !(d.x * d.x + d.y * d.y <= t2);
+  };
   // Tracks followed for k frames: a robust fit of their k-frame displacement
   // finds the ground plane on its own, so an error of the chained one-frame
   // fits (the first frames of a clip, before this test could act) does not
-  // carry over.
+  // carry over. The fit takes every s-th of them, at most
+  // plane_test_fit_tracks, and every one is then tested against it.
   plane_index_.clear();
+  for (int i = 0; i < n; ++i) {
+    if (lengths_[i] >= k) plane_index_.push_back(i);
+  }
+  const int long_tracks = static_cast<int>(plane_index_.size());
+  const int stride = std::max(1, (long_tracks + options_.plane_test_fit_tracks - 1) /
+                                     options_.plane_test_fit_tracks);
   plane_prev_.clear();
   plane_curr_.clear();
-  for (int i = 0; i < n; ++i) {
-    if (lengths_[i] < k) continue;
-    plane_index_.push_back(i);
-    plane_prev_.push_back(position(i, k - 1));
-    plane_curr_.push_back(curr_[i]);
+  for (int j = 0; j < long_tracks; j += stride) {
+    plane_prev_.push_back(position(plane_index_[j], k - 1));
+    plane_curr_.push_back(curr_[plane_index_[j]]);
   }
-  const bool fitted =
-      EstimateHomography(plane_options_, plane_prev_, plane_curr_, size_, &plane_inlier_).success;
-  if (fitted) {
-    for (size_t j = 0; j < plane_index_.size(); ++j) off_plane_[plane_index_[j]] = !plane_inlier_[j];
+  const HomographyEstimate plane =
+      EstimateHomography(plane_options_, plane_prev_, plane_curr_, size_, nullptr);
+  if (plane.success) {
+    for (int i : plane_index_) off_plane_[i] = misses(plane.H_curr_from_prev, position(i, k - 1), curr_[i]);
   }
   // Younger tracks, and every track if that fit failed: the chained
   // homographies over as many frames as the track has.
-  const double t2 = options_.plane_test_px * options_.plane_test_px;
   for (int i = 0; i < n; ++i) {
-    if (fitted && lengths_[i] >= k) continue;
+    if (plane.success && lengths_[i] >= k) continue;
     const int depth = std::min(k, lengths_[i]);
-    if (depth < 1) continue;
-    const cv::Point2d d =
-        cv::Point2d(curr_[i]) - Apply(chain_[depth], cv::Point2d(position(i, depth - 1)));
-    off_plane_[i] = !(d.x * d.x + d.y * d.y <= t2);
+    if (depth >= 1) off_plane_[i] = misses(chain_[depth], position(i, depth - 1), curr_[i]);
   }
 }
 

@@ -167,7 +167,6 @@ class TrackManager {
   std::vector<uchar> fit_inlier_;
   std::vector<int> plane_index_;
   std::vector<cv::Point2f> plane_prev_, plane_curr_;
-  std::vector<uchar> plane_inlier_;
   std::vector<int> lengths_next_;
   std::vector<cv::Point2f> history_next_;
   std::vector<cv::Point2f> fresh_;
