@@ -186,7 +186,7 @@ TEST(WorkingScale, RealLowUavCameraMotionFollowsTheGround) {
   std::printf("M0703 at the working scale: worst corner or centre error against the background "
               "homographies, median over frames: %.3f px per frame, %.3f px over 10 frames\n",
               step, chained);
-  // Measured 0.31 and 3.0 px; without the ground-plane test
+  // Measured 0.29 and 3.0 px; without the ground-plane test
   // (registration.plane_test_frames = 0) the slow traffic pulls the fit to
   // 2.2 and 21 px. Bounds: a seventh of the 1 px RANSAC threshold at the
   // working scale (3.4 input px) per frame, and over 10 frames less than the
