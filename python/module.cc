@@ -42,6 +42,7 @@
 #include "aerostack/pipeline/pipeline.h"
 #include "aerostack/simulation/sequence_writer.h"
 #include "aerostack/simulation/simulator.h"
+#include "aerostack/tracking/tracker.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 
@@ -143,6 +144,8 @@ void ParseKeywords(const py::dict& kwargs, ParsedOptions* out) {
       f.stacking = text();
     } else if (key == "init") {
       f.init = text();
+    } else if (key == "tracker") {
+      f.tracker = text();
     } else if (key == "stack_size") {
       if (py::isinstance<py::tuple>(v) || py::isinstance<py::list>(v)) {
         const auto seq = v.cast<py::sequence>();
@@ -164,7 +167,8 @@ void ParseKeywords(const py::dict& kwargs, ParsedOptions* out) {
     } else {
       throw py::type_error(
           "unexpected keyword argument '" + key +
-          "' (expected method, stacking, init, stack_size, h_min, height, gsd, fps, threads, or "
+          "' (expected method, stacking, init, tracker, stack_size, h_min, height, gsd, fps, "
+          "threads, or "
           "\"section.key\" through **{...})");
     }
   }
@@ -279,6 +283,36 @@ py::array_t<double> Scores(const std::vector<Detection>& detections) {
   return out;
 }
 
+// The command's tracker (pipeline/runner.cc), fed each frame's result the
+// same way, so that track ids match `aerostack detect`'s; none when
+// tracking.tracker = off. Finished tracks are not kept (no --tracks file).
+class FrameTracker {
+ public:
+  explicit FrameTracker(const PipelineConfig& config) : config_(config) { Reset(); }
+
+  void Reset() {
+    tracker_.reset();
+    if (config_.tracking.tracker != TrackerKind::kOff) {
+      tracker_ = std::make_unique<Tracker>(config_.tracking, config_.pipeline.gsd_m_per_px,
+                                           config_.pipeline.fps);
+    }
+  }
+
+  // Sets the track ids of result->detections (-1: not confirmed).
+  void Update(FrameResult* result) {
+    if (!tracker_) return;
+    finished_.clear();
+    tracker_->Update({result->frame, result->time_s, result->motion.registered,
+                      result->motion.H_curr_from_prev},
+                     &result->detections, &finished_);
+  }
+
+ private:
+  const PipelineConfig& config_;
+  std::unique_ptr<Tracker> tracker_;
+  std::vector<TrackSummary> finished_;
+};
+
 class PyPipeline {
  public:
   PyPipeline(const py::object& config, const py::dict& kwargs) {
@@ -287,6 +321,7 @@ class PyPipeline {
     ParseKeywords(kwargs, &p);
     ApplyOptions(p, &options_);
     pipeline_ = std::make_unique<Pipeline>(options_.pipeline);
+    tracker_ = std::make_unique<FrameTracker>(options_.pipeline);
   }
 
   std::vector<Detection> Process(const py::handle& frame, double time_s) {
@@ -297,6 +332,7 @@ class PyPipeline {
       std::lock_guard lock(mutex_);
       const cv::Mat& gray = GrayOf(view, &converted_);
       pipeline_->Process(gray, &result_, time_s);
+      tracker_->Update(&result_);
       last_frame_ = result_.frame;
       last_time_s_ = result_.time_s;
       out = result_.detections;
@@ -308,6 +344,7 @@ class PyPipeline {
     py::gil_scoped_release release;
     std::lock_guard lock(mutex_);
     pipeline_->Reset();
+    tracker_->Reset();
   }
 
   py::dict StageTimes() {
@@ -348,6 +385,7 @@ class PyPipeline {
  private:
   cli::AllOptions options_;
   std::unique_ptr<Pipeline> pipeline_;
+  std::unique_ptr<FrameTracker> tracker_;
   std::mutex mutex_;
   cv::Mat converted_;
   FrameResult result_;
@@ -372,6 +410,7 @@ class DetectRun {
     source_ = FrameSource::Open(path_, options_.input);
     cli::ResolveInputParameters(path_, *source_, p.flags, &options_);
     pipeline_ = std::make_unique<Pipeline>(options_.pipeline);
+    tracker_ = std::make_unique<FrameTracker>(options_.pipeline);
   }
 
   // The next frame's result, or None at the end of the input.
@@ -381,7 +420,11 @@ class DetectRun {
       py::gil_scoped_release release;
       std::lock_guard lock(mutex_);
       if (source_ && source_->Read(&gray_)) {
-        pipeline_->Process(gray_, &result_);
+        // The source's index and timestamp, as the command's reader gives
+        // them: frames that did not decode leave gaps in both.
+        pipeline_->Process(gray_, &result_, source_->frame_time_s());
+        result_.frame = source_->frame_index();
+        tracker_->Update(&result_);
         r = PyFrameResult{result_.frame, result_.time_s, result_.detections};
       }
     }
@@ -400,6 +443,7 @@ class DetectRun {
   cli::AllOptions options_;
   std::unique_ptr<FrameSource> source_;
   std::unique_ptr<Pipeline> pipeline_;
+  std::unique_ptr<FrameTracker> tracker_;
   std::mutex mutex_;
   cv::Mat gray_;
   FrameResult result_;
@@ -585,11 +629,14 @@ config:  None, the path of a TOML config file (as `aerostack detect --config`),
          keys (see default_config()).
 options: the command's named flags: method="segmentation"|"detector"|
          "baseline-diff", stacking="off"|"accumulation"|"mean"|"median",
-         init="detections"|"kmeans", stack_size="100x300" or (100, 300),
+         init="detections"|"kmeans", tracker="aerostack"|"sort"|"off",
+         stack_size="100x300" or (100, 300),
          h_min=int, height=int, gsd=float (m/px), fps=float (Hz),
          threads=int (0 = all cores); and any "section.key" through
          **{"stacking.h_min": 30}.
 Precedence as in the command: defaults < config < "section.key" < named.
+Detections carry the track ids of the command's tracker (-1 until a track
+is confirmed, and always with tracker="off").
 Bad values raise ValueError with the command's message; an unreadable file
 OSError.)doc")
       .def(py::init([](const py::object& config, const py::kwargs& kwargs) {

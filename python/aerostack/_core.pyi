@@ -64,8 +64,9 @@ class Pipeline:
     """The per-frame pipeline of `aerostack detect` (motion, stacking, detection).
 
     config: None, a TOML config file's path, or {section: {key: value}}.
-    options: method, stacking, init, stack_size, h_min, height, gsd, fps, threads, or
-    "section.key" through **{...}. Bad values raise ValueError, unreadable files OSError.
+    options: method, stacking, init, tracker, stack_size, h_min, height, gsd, fps, threads,
+    or "section.key" through **{...}. Bad values raise ValueError, unreadable files OSError.
+    Detections carry the command's track ids (tracker="off": -1).
     """
     def __init__(self, config: Union[None, PathLike, ConfigDict] = None,
                  **options: Any) -> None: ...

@@ -1,5 +1,6 @@
-"""The module gives the command's results: byte-identical CSV on the same clip, through
-detect(), through a frame-by-frame loop over cv2 frames, and through the example script."""
+"""The module gives the command's results: byte-identical CSV (track ids included) on the same
+clip, through detect(), through a frame-by-frame loop over cv2 frames, and through the example
+script."""
 import os
 import subprocess
 import sys
@@ -23,9 +24,10 @@ def csv_line(frame, d):
 @pytest.mark.parametrize("method", ["segmentation", "detector"])
 def test_detect_writes_the_commands_csv(binary, clip, tmp_path, method):
     cli_csv = tmp_path / "cli.csv"
-    run_cli(binary, "detect", clip, "--method", method, "--out", cli_csv, "--no-progress",
-            "--tracker", "off")
+    run_cli(binary, "detect", clip, "--method", method, "--out", cli_csv, "--no-progress")
     results = list(aerostack.detect(clip, method=method))
+    # The command's tracker runs too: the same track ids.
+    assert any(d.track_id >= 1 for r in results for d in r.detections)
     assert [r.frame for r in results] == list(range(CLIP_FRAMES))
     py_csv = tmp_path / "py.csv"
     aerostack.write_csv(py_csv, results)
@@ -43,7 +45,8 @@ def test_detect_options_and_frame_range(binary, clip, tmp_path):
             "--max-frames", 20,
             "--set", "stacking.h_min=10", "--out", cli_csv, "--no-progress")
     results = list(aerostack.detect(str(clip), stacking="off", first_frame=5, max_frames=20,
-                                    **{"stacking.h_min": 10}))
+                                    tracker="off", **{"stacking.h_min": 10}))
+    assert all(d.track_id == -1 for r in results for d in r.detections)
     assert len(results) == 20
     text = "".join(csv_line(r.frame, d) for r in results for d in r.detections)
     assert text == cli_csv.read_text()
@@ -53,7 +56,7 @@ def test_cv2_frame_loop_matches_the_command_on_a_video(binary, clip, tmp_path):
     video = clip / "clip.avi"
     cli_csv = tmp_path / "cli.csv"
     run_cli(binary, "detect", video, "--method", "detector", "--gsd", 0.3, "--out", cli_csv,
-            "--no-progress", "--tracker", "off")
+            "--no-progress")
     cap = cv2.VideoCapture(str(video))
     assert cap.isOpened()
     pipeline = aerostack.Pipeline(method="detector", gsd=0.3, fps=cap.get(cv2.CAP_PROP_FPS))
@@ -89,7 +92,7 @@ def test_example_script_writes_the_commands_csv(binary, clip, tmp_path):
     video = clip / "clip.avi"
     cli_csv = tmp_path / "cli.csv"
     run_cli(binary, "detect", video, "--method", "detector", "--gsd", 0.3, "--out", cli_csv,
-            "--no-progress", "--tracker", "off")
+            "--no-progress")
     out = tmp_path / "example.csv"
     result = subprocess.run([sys.executable, str(REPO / "examples/python/detect_video.py"),
                              str(video), str(out)], capture_output=True, text=True,

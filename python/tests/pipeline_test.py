@@ -82,15 +82,23 @@ def test_reset_starts_over(frames, reference):
 
 def test_detection_fields(frames):
     pipeline = aerostack.Pipeline(method="detector", h_min=10)  # stacks serve within 25 frames
-    detections = [d for f in frames for d in pipeline.process(f)]
+    per_frame = [pipeline.process(f) for f in frames]
+    detections = [d for ds in per_frame for d in ds]
     assert detections
     for d in detections:
         assert d.box == (d.x, d.y, d.w, d.h) and d.w > 0 and d.h > 0
         assert d.method == "detector" and d.source in ("roi", "stack")
         assert (d.stack_id >= 0) == (d.source == "stack")
-        assert d.track_id == -1
+        assert d.track_id >= -1
         assert "Detection(box=" in repr(d)
     assert {d.source for d in detections} == {"roi", "stack"}
+    # Confirmed tracks number from 1, and no frame holds one id twice.
+    assert any(d.track_id >= 1 for d in detections)
+    for ds in per_frame:
+        ids = [d.track_id for d in ds if d.track_id >= 1]
+        assert len(ids) == len(set(ids))
+    untracked = aerostack.Pipeline(method="detector", h_min=10, tracker="off")
+    assert all(d.track_id == -1 for f in frames for d in untracked.process(f))
 
 
 def test_frame_result_arrays(clip):
