@@ -40,6 +40,8 @@
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/io/text_fields.h"
 #include "aerostack/pipeline/pipeline.h"
+#include "aerostack/pipeline/read_ahead.h"
+#include "aerostack/pipeline/stage_overlap.h"
 #include "aerostack/simulation/sequence_writer.h"
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/tracking/tracker.h"
@@ -413,19 +415,32 @@ class DetectRun {
     tracker_ = std::make_unique<FrameTracker>(options_.pipeline);
   }
 
-  // The next frame's result, or None at the end of the input.
+  // The next frame's result, or None at the end of the input. As in the
+  // command (pipeline/runner.cc), frames are decoded on a read-ahead thread
+  // and the stages overlap (pipeline.overlap_stages); the results are the
+  // same, with the source's frame indices and timestamps.
   py::object Next() {
     std::optional<PyFrameResult> r;
     {
       py::gil_scoped_release release;
       std::lock_guard lock(mutex_);
-      if (source_ && source_->Read(&gray_)) {
-        // The source's index and timestamp, as the command's reader gives
-        // them: frames that did not decode leave gaps in both.
-        pipeline_->Process(gray_, &result_, source_->frame_time_s());
-        result_.frame = source_->frame_index();
-        tracker_->Update(&result_);
-        r = PyFrameResult{result_.frame, result_.time_s, result_.detections};
+      if (!done_) {
+        if (!stages_) {
+          reader_ = std::make_unique<ReadAhead>(source_.get(), 4);
+          stages_ = std::make_unique<StageOverlap>(pipeline_.get());
+        }
+        const StageOverlap::ReadFn read = [this](cv::Mat* next, int* index, double* time_s) {
+          return reader_->Next(next, index, time_s);
+        };
+        if (stages_->Next(read, &frame_, &result_)) {
+          tracker_->Update(&result_);
+          r = PyFrameResult{result_.frame, result_.time_s, result_.detections};
+        } else {
+          // The source is idle from here on (truncation_message reads it).
+          stages_.reset();
+          reader_.reset();
+          done_ = true;
+        }
       }
     }
     if (!r) return py::none();
@@ -444,8 +459,12 @@ class DetectRun {
   std::unique_ptr<FrameSource> source_;
   std::unique_ptr<Pipeline> pipeline_;
   std::unique_ptr<FrameTracker> tracker_;
+  // Made at the first Next(); the stages go first, then the reader.
+  std::unique_ptr<ReadAhead> reader_;
+  std::unique_ptr<StageOverlap> stages_;
+  bool done_ = false;
   std::mutex mutex_;
-  cv::Mat gray_;
+  cv::Mat frame_;
   FrameResult result_;
 };
 

@@ -1,12 +1,7 @@
 #include "aerostack/pipeline/runner.h"
 
 #include <algorithm>
-#include <condition_variable>
-#include <deque>
-#include <exception>
 #include <filesystem>
-#include <mutex>
-#include <thread>
 
 #include <fmt/core.h>
 #include <opencv2/imgcodecs.hpp>
@@ -15,6 +10,7 @@
 
 #include "aerostack/io/homography_io.h"
 #include "aerostack/motion/motion_output.h"
+#include "aerostack/pipeline/read_ahead.h"
 #include "aerostack/pipeline/stage_overlap.h"
 #include "aerostack/pipeline/working_scale.h"
 #include "aerostack/tracking/track_drawing.h"
@@ -30,76 +26,6 @@ namespace aerostack {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Decodes frames on its own thread, a few frames ahead of the pipeline.
-class ReadAhead {
- public:
-  ReadAhead(FrameSource* source, size_t depth) : source_(source), depth_(depth) {
-    thread_ = std::thread([this] { Loop(); });
-  }
-  ~ReadAhead() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-  // False at the end of the input; rethrows a reader error after the frames
-  // decoded before it. *index and *time_s: the source's frame_index() and
-  // frame_time_s() of the frame.
-  bool Next(cv::Mat* frame, int* index, double* time_s) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait(lock, [this] { return !queue_.empty() || done_; });
-    if (queue_.empty()) {
-      if (error_) std::rethrow_exception(error_);
-      return false;
-    }
-    *frame = std::move(queue_.front().image);
-    *index = queue_.front().index;
-    *time_s = queue_.front().time_s;
-    queue_.pop_front();
-    cv_.notify_all();
-    return true;
-  }
-
- private:
-  void Loop() {
-    try {
-      for (;;) {
-        cv::Mat frame;
-        if (!source_->Read(&frame)) break;
-        const int index = source_->frame_index();
-        const double time_s = source_->frame_time_s();
-        std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return queue_.size() < depth_ || stop_; });
-        if (stop_) break;
-        queue_.push_back({std::move(frame), index, time_s});
-        cv_.notify_all();
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      error_ = std::current_exception();
-    }
-    std::lock_guard<std::mutex> lock(mutex_);
-    done_ = true;
-    cv_.notify_all();
-  }
-
-  FrameSource* source_;
-  size_t depth_;
-  std::thread thread_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  struct Frame {
-    cv::Mat image;
-    int index;
-    double time_s;
-  };
-  std::deque<Frame> queue_;
-  bool done_ = false, stop_ = false;
-  std::exception_ptr error_;
-};
 
 void CheckDirectory(const std::string& dir, const char* what) {
   if (dir.empty()) return;
