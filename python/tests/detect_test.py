@@ -1,6 +1,7 @@
 """The module gives the command's results: byte-identical CSV (track ids included) on the same
 clip, through detect(), through a frame-by-frame loop over cv2 frames, and through the example
 script."""
+import gc
 import os
 import subprocess
 import sys
@@ -132,3 +133,19 @@ def test_simulate_writes_the_commands_bytes(binary, tmp_path):
     py_frames = sorted((tmp_path / "py" / "frames").iterdir())
     assert [f.name for f in cli_frames] == [f.name for f in py_frames]
     assert all(a.read_bytes() == b.read_bytes() for a, b in zip(cli_frames, py_frames))
+
+
+def os_threads():
+    return len(os.listdir("/proc/self/task"))
+
+
+def test_detect_stopped_early_releases_its_threads(clip):
+    list(aerostack.detect(clip, max_frames=5))  # OpenCV's worker pool exists from here on
+    gc.collect()
+    baseline = os_threads()
+    it = aerostack.detect(clip)
+    assert [next(it).frame for _ in range(3)] == [0, 1, 2]
+    assert os_threads() > baseline  # the read-ahead (and overlapped stage) threads run
+    it.close()
+    gc.collect()
+    assert os_threads() == baseline
