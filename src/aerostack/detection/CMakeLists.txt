@@ -48,3 +48,5 @@ aerostack_add_library(NAME detector_training
   SOURCES detector_training.cc
   DEPS aerostack_detection aerostack_simulation aerostack_io opencv_imgcodecs)
 aerostack_add_test(NAME detection/detector_training_test SOURCES detector_training_test.cc DEPS aerostack_detector_training)
+aerostack_add_test(NAME detection/shipped_model_slow_test SOURCES shipped_model_slow_test.cc
+  DEPS aerostack_detector_training LABELS slow)

@@ -52,6 +52,8 @@ void DetectorTrainingOptions::DescribeFields(OptionSet* set) {
   set->Add("min_aspect", &min_aspect,
            "skip labelled boxes with long/short side ratio below this (orientation ambiguous)",
            Range{1.0, 10.0});
+  set->Add("scale_jitter", &scale_jitter,
+           "positives scaled by a log-uniform factor in [1/(1+j), 1+j]; 0 = off", Range{0.0, 1.0});
   set->Add("negatives_per_image", &negatives_per_image, "random background samples per image",
            Range{0, 10000});
   set->Add("hard_negative_rounds", &hard_negative_rounds, "hard-negative mining rounds",
@@ -388,11 +390,16 @@ void ExtractImageSamples(const DetectorTrainingOptions& o, const ChannelOptions&
                          const LabelledImage& im, uint64_t stream, bool mirrors, SampleSet* pos,
                          SampleSet* neg, Box* object_sum) {
   SampleExtractor extractor(o, c);
+  // Its own stream, so that the negatives below do not depend on it.
+  std::mt19937_64 jitter_rng(static_cast<uint64_t>(o.seed) * 1000033ull + stream);
+  const double log_jitter = std::log1p(o.scale_jitter);
   for (const Vehicle& v : im.vehicles) {
     const double s = FitScale(o, v);
     for (int flip = 0; flip < 2; ++flip) {
       for (int mirror = 0; mirror < (mirrors ? 2 : 1); ++mirror) {
-        extractor.Add(im.grey, v.center, v.direction + flip * M_PI, s, mirror == 1, 1, pos);
+        const double k =
+            o.scale_jitter > 0 ? std::exp(log_jitter * (2 * Uniform(&jitter_rng) - 1)) : 1.0;
+        extractor.Add(im.grey, v.center, v.direction + flip * M_PI, s * k, mirror == 1, 1, pos);
       }
     }
     if (object_sum != nullptr) {
@@ -537,11 +544,15 @@ void Evaluate(const DetectorTrainingOptions& o, const ChannelOptions& channels,
   DetectorTrainingReport& r = *report;
   const int dim = model.feature_dim();
   if (r.holdout_images > 0) {
+    // Held-out windows at the vehicles' own size.
+    DetectorTrainingOptions plain = o;
+    plain.scale_jitter = 0;
     std::vector<SampleSet> hp(images.size()), hn(images.size());
     tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
       hp[i].num_features = hn[i].num_features = dim;
       if (images[i].holdout) {
-        ExtractImageSamples(o, channels, images[i], 7919 * (i + 1), false, &hp[i], &hn[i], nullptr);
+        ExtractImageSamples(plain, channels, images[i], 7919 * (i + 1), false, &hp[i], &hn[i],
+                            nullptr);
       }
     });
     const SampleSet held_pos = Concatenate(hp, dim), held_neg = Concatenate(hn, dim);
@@ -646,9 +657,21 @@ DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions
   model.gsd_m_per_px = o.sample_gsd_m_per_px;
   model.threshold = o.threshold;
   const int dim = model.feature_dim();
+  // Hard-negative mining and the held-out detection scan still images at the
+  // model's own threshold with settings of their own, not the detector's
+  // run-time defaults (tuned for video: a low threshold, windows partly
+  // outside the frame, coarse scales for trucks; they move with the
+  // pipeline), so that the command of models/README.md keeps reproducing the
+  // shipped model (detection/shipped_model_slow_test): scales around the
+  // vehicles' size, windows at least half inside the image, NMS at IoU 0.3
+  // and Dollar's constant soft cascade at -1.
   DetectorOptions scan;
   scan.model_gsd_m_per_px = scan.gsd_m_per_px = o.sample_gsd_m_per_px;
   scan.use_model_threshold = true;
+  scan.scales = "1,0.8,0.666667";
+  scan.nms_iou = 0.3;
+  scan.min_valid_fraction = 0.5;
+  scan.cascade_threshold = -1.0;
   if (!o.evaluate_model.empty()) {
     model = LoadDetectorModel(o.evaluate_model);
     model.threshold = o.threshold;  // evaluate at train_detector.threshold

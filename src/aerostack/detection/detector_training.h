@@ -74,6 +74,12 @@ struct DetectorTrainingOptions {
   double context_margin = 0.2;
   // Boxes with long/short side ratio below this have an ambiguous orientation.
   double min_aspect = 1.4;
+  // Size augmentation: each positive variant is scaled by a factor drawn
+  // log-uniformly from [1 / (1 + j), 1 + j], so that the model also scores
+  // vehicles somewhat smaller or larger than the training set's mean at its
+  // GSD (a wrong GSD estimate, small and large cars). 0 = off (the shipped
+  // model).
+  double scale_jitter = 0.0;
   // Random background samples per image.
   int negatives_per_image = 40;
   // Hard-negative mining rounds, the most windows kept per image per round,
