@@ -73,7 +73,8 @@ if [ -n "$python" ]; then
 import sys
 import aerostack
 assert aerostack.__file__.startswith(sys.argv[1]), aerostack.__file__
-aerostack.write_csv("python.csv", list(aerostack.detect("clip.avi", method="detector", gsd=0.3)))
+aerostack.write_csv("python.csv", list(aerostack.detect("clip.avi", method="detector", gsd=0.3,
+                                                      tracker="off")))
 PY
   cmp built.csv python.csv || fail "the installed Python module's CSV differs"
   echo "installed Python module ($init): same CSV"
