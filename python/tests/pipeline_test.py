@@ -80,6 +80,17 @@ def test_reset_starts_over(frames, reference):
     assert again == reference
 
 
+def test_reset_starts_the_track_ids_over(frames):
+    def ids(pipeline):
+        return [[d.track_id for d in pipeline.process(f)] for f in frames]
+    fresh = ids(aerostack.Pipeline())
+    assert any(i >= 1 for frame in fresh for i in frame)
+    pipeline = aerostack.Pipeline()
+    ids(pipeline)
+    pipeline.reset()
+    assert ids(pipeline) == fresh
+
+
 def test_detection_fields(frames):
     pipeline = aerostack.Pipeline(method="detector", h_min=10)  # stacks serve within 25 frames
     per_frame = [pipeline.process(f) for f in frames]
