@@ -55,7 +55,7 @@ void TrackingOptions::DescribeFields(OptionSet* set) {
   set->Add("birth_overlap", &birth_overlap,
            "an unassigned detection covering this fraction of the smaller of its and a confirmed "
            "track's box starts no track (aerostack; 1 = off)",
-           Range{0.0, 1.0});
+           Range{0.001, 1.0});
   set->Add("stack_bonus", &stack_bonus,
            "assignment weight added for a detection from the stack the track last took",
            Range{0.0, 10.0});

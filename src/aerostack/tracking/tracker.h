@@ -74,8 +74,13 @@ struct TrackingOptions {
   double min_iou = 0.3;
   // An unassigned detection whose intersection with a confirmed track's box
   // covers at least this fraction of the smaller box starts no track: a
-  // second box on one vehicle (another scale, a part) [GUESS]. 1 = off.
-  double birth_overlap = 0.5;
+  // second box on one vehicle (another scale, a part, the other end of a
+  // bus) touches the first one (IoU 0.05, median), while a new vehicle
+  // enters at the border or from behind an occluder, next to no tracked
+  // one. 0.01 (any overlap) against 0.5: IDF1 0.846 against 0.767 on the
+  // simulated urban and overtake seeds 9-10 (docs/measurements.md,
+  // tracking). 1 = off.
+  double birth_overlap = 0.01;
   // Weight added when the detection comes from the stack the track last
   // took [GUESS].
   double stack_bonus = 0.5;
