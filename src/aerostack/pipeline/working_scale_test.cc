@@ -38,7 +38,9 @@ TEST(WorkingScale, GsdAndScaleFollowTheOptions) {
 
 TEST(WorkingScale, MapToInputScalesEveryCoordinate) {
   FrameResult r;
-  r.detections.push_back({.box = {10, 20, 4, 6}});
+  Detection input;
+  input.box = {10, 20, 4, 6};
+  r.detections.push_back(input);
   MotionFrame& m = r.motion;
   m.H_curr_from_prev = Homography(1, 0, 2, 0, 1, -3, 0, 0, 1);  // a shift by (2, -3)
   m.stationary = {{1, 1}};
