@@ -39,12 +39,12 @@
 #include "aerostack/io/frame_source.h"
 #include "aerostack/io/ground_truth.h"
 #include "aerostack/io/text_fields.h"
+#include "aerostack/pipeline/frame_tracker.h"
 #include "aerostack/pipeline/pipeline.h"
 #include "aerostack/pipeline/read_ahead.h"
 #include "aerostack/pipeline/stage_overlap.h"
 #include "aerostack/simulation/sequence_writer.h"
 #include "aerostack/simulation/simulator.h"
-#include "aerostack/tracking/tracker.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
 
@@ -285,36 +285,6 @@ py::array_t<double> Scores(const std::vector<Detection>& detections) {
   return out;
 }
 
-// The command's tracker (pipeline/runner.cc), fed each frame's result the
-// same way, so that track ids match `aerostack detect`'s; none when
-// tracking.tracker = off. Finished tracks are not kept (no --tracks file).
-class FrameTracker {
- public:
-  explicit FrameTracker(const PipelineConfig& config) : config_(config) { Reset(); }
-
-  void Reset() {
-    tracker_.reset();
-    if (config_.tracking.tracker != TrackerKind::kOff) {
-      tracker_ = std::make_unique<Tracker>(config_.tracking, config_.pipeline.gsd_m_per_px,
-                                           config_.pipeline.fps);
-    }
-  }
-
-  // Sets the track ids of result->detections (-1: not confirmed).
-  void Update(FrameResult* result) {
-    if (!tracker_) return;
-    finished_.clear();
-    tracker_->Update({result->frame, result->time_s, result->motion.registered,
-                      result->motion.H_curr_from_prev},
-                     &result->detections, &finished_);
-  }
-
- private:
-  const PipelineConfig& config_;
-  std::unique_ptr<Tracker> tracker_;
-  std::vector<TrackSummary> finished_;
-};
-
 class PyPipeline {
  public:
   PyPipeline(const py::object& config, const py::dict& kwargs) {
@@ -334,7 +304,8 @@ class PyPipeline {
       std::lock_guard lock(mutex_);
       const cv::Mat& gray = GrayOf(view, &converted_);
       pipeline_->Process(gray, &result_, time_s);
-      tracker_->Update(&result_);
+      finished_.clear();  // no --tracks file here
+      tracker_->Update(&result_, &finished_);
       last_frame_ = result_.frame;
       last_time_s_ = result_.time_s;
       out = result_.detections;
@@ -388,6 +359,7 @@ class PyPipeline {
   cli::AllOptions options_;
   std::unique_ptr<Pipeline> pipeline_;
   std::unique_ptr<FrameTracker> tracker_;
+  std::vector<TrackSummary> finished_;
   std::mutex mutex_;
   cv::Mat converted_;
   FrameResult result_;
@@ -428,12 +400,13 @@ class DetectRun {
         if (!stages_) {
           reader_ = std::make_unique<ReadAhead>(source_.get(), 4);
           stages_ = std::make_unique<StageOverlap>(pipeline_.get());
+          read_ = [this](cv::Mat* next, int* index, double* time_s) {
+            return reader_->Next(next, index, time_s);
+          };
         }
-        const StageOverlap::ReadFn read = [this](cv::Mat* next, int* index, double* time_s) {
-          return reader_->Next(next, index, time_s);
-        };
-        if (stages_->Next(read, &frame_, &result_)) {
-          tracker_->Update(&result_);
+        if (stages_->Next(read_, &frame_, &result_)) {
+          finished_.clear();  // no --tracks file here
+          tracker_->Update(&result_, &finished_);
           r = PyFrameResult{result_.frame, result_.time_s, result_.detections};
         } else {
           // The source is idle from here on (truncation_message reads it).
@@ -459,9 +432,11 @@ class DetectRun {
   std::unique_ptr<FrameSource> source_;
   std::unique_ptr<Pipeline> pipeline_;
   std::unique_ptr<FrameTracker> tracker_;
+  std::vector<TrackSummary> finished_;
   // Made at the first Next(); the stages go first, then the reader.
   std::unique_ptr<ReadAhead> reader_;
   std::unique_ptr<StageOverlap> stages_;
+  StageOverlap::ReadFn read_;
   bool done_ = false;
   std::mutex mutex_;
   cv::Mat frame_;

@@ -1,6 +1,6 @@
 aerostack_add_library(NAME pipeline
-  SOURCES baseline_diff.cc gsd_estimate.cc pipeline.cc read_ahead.cc runner.cc stage_overlap.cc
-          uncovered_motion.cc working_scale.cc
+  SOURCES baseline_diff.cc frame_tracker.cc gsd_estimate.cc pipeline.cc read_ahead.cc runner.cc
+          stage_overlap.cc uncovered_motion.cc working_scale.cc
   DEPS aerostack_tracking aerostack_stacking aerostack_detection aerostack_motion aerostack_io opencv_videoio
        Threads::Threads)
 

@@ -10,6 +10,7 @@
 
 #include "aerostack/io/homography_io.h"
 #include "aerostack/motion/motion_output.h"
+#include "aerostack/pipeline/frame_tracker.h"
 #include "aerostack/pipeline/read_ahead.h"
 #include "aerostack/pipeline/stage_overlap.h"
 #include "aerostack/pipeline/working_scale.h"
@@ -130,11 +131,7 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   }
 
   Pipeline pipeline(config);
-  std::unique_ptr<Tracker> tracker;
-  if (config.tracking.tracker != TrackerKind::kOff) {
-    tracker = std::make_unique<Tracker>(config.tracking, config.pipeline.gsd_m_per_px,
-                                        config.pipeline.fps);
-  }
+  FrameTracker tracker(config);
   std::vector<TrackSummary> finished;
   PipelineRunSummary summary;
   // Counts the tracks that ended (in `finished`) and writes them.
@@ -148,9 +145,9 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   ProgressLine progress("frames", source->frame_count());
   if (!outputs.progress) progress.set_enabled(false);
   const auto commit_all = [&] {
-    if (tracker) {
+    if (tracker.enabled()) {
       finished.clear();
-      tracker->Finish(&finished);
+      tracker.Finish(&finished);
       record_finished();
     }
     if (track_file) track_file->Commit();
@@ -183,12 +180,10 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
       if (!stages.Next(read, &frame, &result)) break;
       timing.Add(result.frame, result.time_s);
       summary.last_frame = result.frame;
-      if (tracker) {
+      if (tracker.enabled()) {
         Stopwatch track_watch;
         finished.clear();
-        tracker->Update({result.frame, result.time_s, result.motion.registered,
-                         result.motion.H_curr_from_prev},
-                        &result.detections, &finished);
+        tracker.Update(&result, &finished);
         if (outputs.tracks_only) {
           std::erase_if(result.detections, [](const Detection& d) { return d.id < 0; });
         }
@@ -206,7 +201,7 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
       if (auto it = gt_by_frame.find(result.frame); it != gt_by_frame.end()) gt = &it->second;
       if (video.isOpened()) {
         DrawAnnotations(frame, result, gt, &canvas);
-        if (tracker) DrawTracks(tracker->Trails(), &canvas);
+        if (tracker.enabled()) DrawTracks(tracker.Trails(), &canvas);
         video.write(canvas);
       }
       if (!outputs.dump_motion_dir.empty() && ShouldDump(outputs, result.frame)) {
