@@ -696,7 +696,7 @@ Renders a synthetic top-view clip with exact ground truth into `out`, as
 `aerostack simulate`: frames/, gt_moving.txt, gt_all.txt, homographies.txt,
 scene.toml. Returns a dict (frames, moving_boxes, static_boxes, seconds, ...).
 
-preset: urban|occlusion|parked|texture|overtake|turning|dense|calm.
+preset: urban|occlusion|parked|texture|overtake|turning|dense|calm|oblique.
 size: "WIDTHxHEIGHT" (default 1280x720). video: also write a video (.avi:
 MJPG, .mp4). fault: black|uniform|cut|frozen|dropped|blur|fast_rotation|zoom.
 Further keywords set [simulation] keys (see default_config of the command:

@@ -41,7 +41,7 @@ CommandRun SetUp(CLI::App* sub) {
                   "scene.toml)")
       ->required();
   sub->add_option("--preset", st->preset,
-                  "urban|occlusion|parked|texture|overtake|turning|dense|calm");
+                  "urban|occlusion|parked|texture|overtake|turning|dense|calm|oblique");
   sub->add_option("--frames", st->frames, "number of frames");
   sub->add_option("--seed", st->seed, "random seed (same seed, same bytes)");
   sub->add_option("--size", st->size, "frame size WIDTHxHEIGHT (default 1280x720)");

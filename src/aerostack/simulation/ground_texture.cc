@@ -99,7 +99,7 @@ void World::PaintBlock(const cv::Rect2d& block, Rng* rng) {
         const double bx1 = x0 + (i + 1) * cw - rng->Uniform(2, 6),
                      by1 = y0 + (j + 1) * rh - rng->Uniform(2, 6);
         if (bx1 - bx0 < 6 || by1 - by0 < 6) continue;
-        const double height = rng->Uniform(6, 20);
+        const double height = rng->Uniform(6, 20) * scene_.building_height_scale;
         const cv::Point2d sh = kSunShadowPerM * height;
         paint.Rect(bx0 + sh.x, by0 + sh.y, bx1 + sh.x, by1 + sh.y, 45);
         const double style = rng->Uniform();
@@ -107,6 +107,10 @@ void World::PaintBlock(const cv::Rect2d& block, Rng* rng) {
         if (style < 0.1) g = 238;
         if (style > 0.92) g = 28;
         paint.Rect(bx0 - 0.3, by0 - 0.3, bx1 + 0.3, by1 + 0.3, Grey(g < 60 ? 90 : 40));
+        // Walls darker than the roof, from its grey (no random draw, so the
+        // texture is the same with or without tall buildings).
+        buildings_.push_back({cv::Rect2d(bx0 - 0.3, by0 - 0.3, bx1 - bx0 + 0.6, by1 - by0 + 0.6),
+                              height, Grey(35 + 0.45 * g)});
         if (rng->Chance(0.55)) {  // gable roof, ridge along the long side
           if (bx1 - bx0 > by1 - by0) {
             const double ym = 0.5 * (by0 + by1);

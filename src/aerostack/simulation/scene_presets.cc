@@ -52,6 +52,11 @@ SceneParams ResolveScene(const SimulationOptions& options) {
       p.ground_noise = 3;
       p.turn_probability = 0.1;
       break;
+    case SimulationPreset::kOblique:
+      p.building_height_scale = 2;
+      p.tall_buildings = true;
+      p.camera_tilt_deg = 35;
+      break;
   }
   if (options.traffic_per_km >= 0) p.traffic_per_km = options.traffic_per_km;
   if (options.turn_probability >= 0) p.turn_probability = options.turn_probability;
@@ -59,6 +64,7 @@ SceneParams ResolveScene(const SimulationOptions& options) {
   if (options.parked_per_100m >= 0) p.parked_per_100m = options.parked_per_100m;
   if (options.trees_per_100m >= 0) p.trees_per_100m = options.trees_per_100m;
   p.overtake_relative_kmh = options.overtake_relative_kmh;
+  if (options.tilt_deg >= 0) p.camera_tilt_deg = options.tilt_deg;
   return p;
 }
 

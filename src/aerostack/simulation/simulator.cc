@@ -23,6 +23,7 @@ constexpr std::pair<SimulationPreset, const char*> kPresetNames[] = {
     {SimulationPreset::kParked, "parked"},     {SimulationPreset::kTexture, "texture"},
     {SimulationPreset::kOvertake, "overtake"}, {SimulationPreset::kTurning, "turning"},
     {SimulationPreset::kDense, "dense"},       {SimulationPreset::kCalm, "calm"},
+    {SimulationPreset::kOblique, "oblique"},
 };
 constexpr std::pair<SimulationFault, const char*> kFaultNames[] = {
     {SimulationFault::kNone, "none"},       {SimulationFault::kBlack, "black"},
@@ -126,6 +127,12 @@ void SimulationOptions::DescribeFields(OptionSet* set) {
            "relative scale change from the image centre to its edge (tilt)", Range{0, 0.1});
   set->Add("jitter_px", &jitter_px, "per-frame camera translation jitter (std. dev., px)",
            Range{0, 10});
+  set->Add("focal_px", &focal_px,
+           "focal length in px: altitude = focal_px x GSD (parallax of tall buildings)",
+           Range{100, 20000});
+  set->Add("tilt_deg", &tilt_deg,
+           "camera tilt from nadir in degrees; negative = preset value (oblique 35, else 0)",
+           Range{-1, 60});
   set->Add("antialias_subrows", &antialias_subrows,
            "anti-aliasing of vehicles and occluders: sample lines per pixel row, 0 = hard edges",
            Range{0, 16});
@@ -177,6 +184,11 @@ struct Simulator::Impl {
   SimulationFault fault = SimulationFault::kNone;
   double dt = 0.04;
   std::unique_ptr<simulation::World> world;
+  simulation::SceneParams scene;
+  // This frame's camera for points above the ground: the ground point below
+  // it (world m) and its altitude (m); see Camera().
+  cv::Point2d nadir;
+  double altitude_m = 0;
   simulation::Rng camera_rng{0};
   simulation::Rng sensor_rng{0};
   cv::Point2d loop_center;
@@ -192,7 +204,8 @@ struct Simulator::Impl {
   cv::Mat image, labels, noise_bank, vignette_gain, last_image, last_labels;
   std::vector<uchar> jpeg_buffer;
   std::vector<SimulatedObject> last_objects;
-  std::vector<std::vector<cv::Point2d>> last_occluders;
+  std::vector<std::vector<cv::Point2d>> last_occluders, last_structures;
+  cv::Mat roof_patch;
   std::vector<cv::Point2d> outline_world, outline_img, scratch;
   std::vector<float> coverage;
   std::vector<simulation::Occluder::Detail> details;
@@ -215,20 +228,143 @@ struct Simulator::Impl {
     if (fault == SimulationFault::kZoom && InFault(frame)) scale *= o.fault_zoom_factor;
     const double k = scale / o.gsd_m_per_px;
     const double half_w = 0.5 * o.width, half_h = 0.5 * o.height;
+    const double tan_tilt = std::tan(scene.camera_tilt_deg * kPi / 180);
     const double px = o.perspective * std::sin(2 * kPi * t / 23.0 + persp_phase_x) / half_w;
-    const double py = o.perspective * std::cos(2 * kPi * t / 29.0 + persp_phase_y) / half_h;
+    const double py = o.perspective * std::cos(2 * kPi * t / 29.0 + persp_phase_y) / half_h -
+                      tan_tilt / o.focal_px;
     const double jx = o.jitter_px * camera_rng.Normal(), jy = o.jitter_px * camera_rng.Normal();
     const double cs = std::cos(-yaw), sn = std::sin(-yaw);
     const cv::Matx33d rotate_scale(k * cs, -k * sn, 0, k * sn, k * cs, 0, 0, 0, 1);
     const cv::Matx33d perspective(1, 0, 0, 0, 1, 0, px, py, 1);
+    // The camera sits focal_px image px above the ground point at the image
+    // centre, i.e. focal_px * gsd / scale metres, shifted back by
+    // altitude * tan(tilt) against the image's up direction.
+    altitude_m = o.focal_px * o.gsd_m_per_px / scale;
+    const cv::Point2d down_world(sn, cs);  // image +y in the world (rotate_scale^T (0, 1))
+    nadir = c + altitude_m * tan_tilt * down_world;
     return Translation(0.5 * (o.width - 1), 0.5 * (o.height - 1)) * perspective *
            Translation(jx, jy) * rotate_scale * Translation(-c.x, -c.y);
   }
 
   void Render(const cv::Matx33d& G, int frame_index, std::vector<SimulatedObject>* objects,
-              std::vector<std::vector<cv::Point2d>>* occluders);
+              std::vector<std::vector<cv::Point2d>>* occluders,
+              std::vector<std::vector<cv::Point2d>>* structures);
   void Sensor(bool strong_blur);
+
+  // Where a point `height` metres above the world point p appears: the
+  // ground point on the ray from the camera through it, in world metres.
+  cv::Point2d GroundImageOf(const cv::Point2d& p, double height) const {
+    return nadir + (p - nadir) * (altitude_m / (altitude_m - height));
+  }
+  // Raises the world's buildings (SceneParams::tall_buildings): the walls
+  // that face the camera, with rows of windows, then the roof, the ground
+  // texture of the footprint mapped to the roof's height. Each building's
+  // outline goes to *structures and is cleared from the label mask.
+  template <typename Fill, typename Label>
+  void DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view, Fill&& fill, Label&& label,
+                     std::vector<std::vector<cv::Point2d>>* structures);
 };
+
+template <typename Fill, typename Label>
+void Simulator::Impl::DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view, Fill&& fill,
+                                    Label&& label,
+                                    std::vector<std::vector<cv::Point2d>>* structures) {
+  const int W = o.width, H = o.height;
+  const double ppm = world->px_per_m();
+  const auto grey_of = [](double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0)); };
+  // Painter's order: a building nearer the nadir leans over the ones behind it.
+  const auto& buildings = world->buildings();
+  std::vector<std::pair<double, int>> order;
+  for (int i = 0; i < static_cast<int>(buildings.size()); ++i) {
+    const cv::Rect2d& f = buildings[i].footprint;
+    const cv::Point2d d = cv::Point2d(f.x + 0.5 * f.width, f.y + 0.5 * f.height) - nadir;
+    order.emplace_back(-(d.x * d.x + d.y * d.y), i);
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<cv::Point2d> poly(4), hull_in;
+  for (const auto& [unused, index] : order) {
+    const simulation::Building& b = buildings[index];
+    if (b.height_m >= 0.9 * altitude_m) continue;
+    const cv::Rect2d& f = b.footprint;
+    const cv::Point2d base[4] = {{f.x, f.y}, {f.x + f.width, f.y},
+                                 {f.x + f.width, f.y + f.height}, {f.x, f.y + f.height}};
+    cv::Point2d roof[4];
+    for (int i = 0; i < 4; ++i) roof[i] = GroundImageOf(base[i], b.height_m);
+    // Cull by the world bounds of base and roof.
+    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+    for (int i = 0; i < 4; ++i)
+      for (const cv::Point2d& q : {base[i], roof[i]}) {
+        x0 = std::min(x0, q.x);
+        y0 = std::min(y0, q.y);
+        x1 = std::max(x1, q.x);
+        y1 = std::max(y1, q.y);
+      }
+    if ((cv::Rect2d(x0, y0, x1 - x0, y1 - y0) & view).area() <= 0) continue;
+
+    const cv::Point2d centre(f.x + 0.5 * f.width, f.y + 0.5 * f.height);
+    for (int i = 0; i < 4; ++i) {
+      const cv::Point2d a = base[i], e = base[(i + 1) % 4] - base[i];
+      const auto side = [&](const cv::Point2d& p) { return e.cross(p - a); };
+      if (side(nadir) * side(centre) >= 0) continue;  // the wall faces away from the camera
+      const double length = std::hypot(e.x, e.y);
+      const cv::Point2d u = e / length;
+      // A wall point `along` metres from corner i at `z` metres height.
+      const auto at = [&](double along, double z) { return Apply(G, GroundImageOf(a + u * along, z)); };
+      poly = {at(0, 0), at(length, 0), at(length, b.height_m), at(0, b.height_m)};
+      const uint8_t grey =
+          std::abs(e.x) > std::abs(e.y) ? b.wall_grey : grey_of(b.wall_grey * 0.8);
+      fill(poly, grey);
+      label(poly, 0);
+      // Windows 1.4 x 1.4 m, 3 m apart along the wall, one row per 3.2 m floor.
+      const uint8_t glass = grey_of(grey * 0.45);
+      for (double z = 1.0; z + 1.4 < b.height_m - 0.5; z += 3.2)
+        for (double s0 = 0.9; s0 + 1.4 < length - 0.5; s0 += 3.0) {
+          poly = {at(s0, z), at(s0 + 1.4, z), at(s0 + 1.4, z + 1.4), at(s0, z + 1.4)};
+          fill(poly, glass);
+        }
+    }
+
+    // Roof: the footprint's texture seen at the roof's height.
+    for (int i = 0; i < 4; ++i) poly[i] = Apply(G, roof[i]);
+    double rx0 = INFINITY, ry0 = INFINITY, rx1 = -INFINITY, ry1 = -INFINITY;
+    for (const cv::Point2d& q : poly) {
+      rx0 = std::min(rx0, q.x);
+      ry0 = std::min(ry0, q.y);
+      rx1 = std::max(rx1, q.x);
+      ry1 = std::max(ry1, q.y);
+    }
+    const int c0 = std::max(0, static_cast<int>(std::floor(rx0)) - 1);
+    const int r0 = std::max(0, static_cast<int>(std::floor(ry0)) - 1);
+    const int c1 = std::min(W, static_cast<int>(std::ceil(rx1)) + 2);
+    const int r1 = std::min(H, static_cast<int>(std::ceil(ry1)) + 2);
+    if (c1 > c0 && r1 > r0) {
+      // texture px -> world m -> raised ground point -> image px -> patch px.
+      const double k = altitude_m / (altitude_m - b.height_m);
+      const cv::Matx33d raise(k, 0, (1 - k) * nadir.x, 0, k, (1 - k) * nadir.y, 0, 0, 1);
+      const cv::Matx33d patch_from_texture = Translation(-c0, -r0) * G * raise *
+                                             cv::Matx33d(1 / ppm, 0, 0, 0, 1 / ppm, 0, 0, 0, 1);
+      cv::warpPerspective(world->texture(), roof_patch, cv::Mat(patch_from_texture),
+                          cv::Size(c1 - c0, r1 - r0), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      const int subrows = std::max(1, o.antialias_subrows);
+      simulation::RasterizeConvexCoverage(
+          poly, W, H, subrows, &coverage, [&](int r, int cs, int ce, const float* cov) {
+            uint8_t* row = image.ptr<uint8_t>(r);
+            const uint8_t* src = roof_patch.ptr<uint8_t>(std::clamp(r - r0, 0, r1 - r0 - 1));
+            for (int c = cs; c < ce; ++c) {
+              const float from = src[std::clamp(c - c0, 0, c1 - c0 - 1)];
+              row[c] = static_cast<uint8_t>(row[c] + cov[c - cs] * (from - row[c]) + 0.5f);
+            }
+          });
+      label(poly, 0);
+    }
+    hull_in.clear();
+    for (int i = 0; i < 4; ++i) {
+      hull_in.push_back(Apply(G, base[i]));
+      hull_in.push_back(Apply(G, roof[i]));
+    }
+    structures->push_back(simulation::ConvexHull(hull_in));
+  }
+}
 
 Simulator::Simulator(const SimulationOptions& options) : impl_(std::make_unique<Impl>()) {
   options.Check();
@@ -245,11 +381,15 @@ Simulator::Simulator(const SimulationOptions& options) : impl_(std::make_unique<
   // can see (zoomed out, tilted), so its border is never in view.
   double min_scale = 1 - options.zoom_amplitude;
   if (s.fault == SimulationFault::kZoom) min_scale *= std::min(1.0, options.fault_zoom_factor);
+  s.scene = simulation::ResolveScene(options);
+  const double tilt_spread =
+      std::tan(s.scene.camera_tilt_deg * kPi / 180) * 0.5 * options.height / options.focal_px;
   const double half_diag_m = 0.5 * std::hypot(options.width, options.height) *
-                                 options.gsd_m_per_px / min_scale * (1 + 3 * options.perspective) +
+                                 options.gsd_m_per_px / min_scale *
+                                 (1 + 3 * (options.perspective + tilt_spread)) +
                              5 * options.jitter_px * options.gsd_m_per_px;
   const double size_m = 2 * (options.flight_radius_m + half_diag_m + 40);
-  s.world = std::make_unique<simulation::World>(options, simulation::ResolveScene(options), size_m,
+  s.world = std::make_unique<simulation::World>(options, s.scene, size_m,
                                                 1.0 / options.gsd_m_per_px, &world_rng);
   s.loop_center = cv::Point2d(0.5 * size_m, 0.5 * size_m);
   s.loop_phase0 = s.camera_rng.Uniform(0, 2 * kPi);
@@ -319,7 +459,8 @@ int Simulator::world_vehicle_count() const {
 
 void Simulator::Impl::Render(const cv::Matx33d& G, int frame_index,
                              std::vector<SimulatedObject>* objects,
-                             std::vector<std::vector<cv::Point2d>>* occluders) {
+                             std::vector<std::vector<cv::Point2d>>* occluders,
+                             std::vector<std::vector<cv::Point2d>>* structures) {
   const int W = o.width, H = o.height;
   const double ppm = world->px_per_m();
   const cv::Matx33d image_from_texture = G * cv::Matx33d(1 / ppm, 0, 0, 0, 1 / ppm, 0, 0, 0, 1);
@@ -414,6 +555,9 @@ void Simulator::Impl::Render(const cv::Matx33d& G, int frame_index,
     }
   }
 
+  // Buildings lean over trees, power lines and bridges near them.
+  if (scene.tall_buildings) DrawBuildings(G, view, fill, label, structures);
+
   // Ground truth from the label mask.
   objects->clear();
   for (size_t k = 0; k < drawn.size(); ++k) {
@@ -499,6 +643,7 @@ bool Simulator::Next(SimulatedFrame* frame) {
   frame->index = index;
   frame->fault = in_fault;
   frame->occluders.clear();
+  frame->structures.clear();
 
   // Advance the world to this frame's time (frame 0 is the initial state).
   int steps = index == 0 ? 0 : 1;
@@ -521,6 +666,7 @@ bool Simulator::Next(SimulatedFrame* frame) {
     s.last_image.copyTo(frame->image);
     frame->objects = s.last_objects;
     frame->occluders = s.last_occluders;
+    frame->structures = s.last_structures;
     for (auto& obj : frame->objects) obj.gt.frame = index;
     if (s.o.render_labels) s.last_labels.copyTo(frame->labels);
     frame->image_from_world = s.G_prev;
@@ -547,7 +693,7 @@ bool Simulator::Next(SimulatedFrame* frame) {
       frame->labels.setTo(cv::Scalar(0));
     }
   } else {
-    s.Render(G, index, &frame->objects, &frame->occluders);
+    s.Render(G, index, &frame->objects, &frame->occluders, &frame->structures);
     s.Sensor(s.fault == SimulationFault::kBlur && in_fault);
     s.image.copyTo(frame->image);
     if (s.o.render_labels) s.labels.copyTo(frame->labels);
@@ -555,6 +701,7 @@ bool Simulator::Next(SimulatedFrame* frame) {
       s.image.copyTo(s.last_image);
       s.last_objects = frame->objects;
       s.last_occluders = frame->occluders;
+      s.last_structures = frame->structures;
       if (s.o.render_labels) s.labels.copyTo(s.last_labels);
     }
   }

@@ -73,6 +73,9 @@ enum class SimulationPreset {
   kTurning,    // most vehicles turn at intersections
   kDense,      // ~40 moving vehicles (speed tests)
   kCalm,       // few vehicles on plain asphalt (easy baseline)
+  kOblique,    // urban traffic between buildings 12-40 m tall, seen from a
+               // camera tilted 35 degrees at 1000 px focal length: the
+               // buildings move against the ground (parallax)
 };
 std::string_view ToString(SimulationPreset p);
 bool FromString(std::string_view s, SimulationPreset* p);
@@ -97,7 +100,7 @@ struct SimulationOptions {
   static constexpr const char* kSection = "simulation";
   // Validated against the preset names; an unknown name throws
   // aerostack::Error naming it (Check()).
-  std::string preset = "urban";  // urban|occlusion|parked|texture|overtake|turning|dense|calm
+  std::string preset = "urban";  // urban|occlusion|parked|texture|overtake|turning|dense|calm|oblique
   int width = 1280;              // px
   int height = 720;              // px
   int frames = 400;
@@ -127,6 +130,14 @@ struct SimulationOptions {
   double zoom_period_s = 30;
   double perspective = 0.01;  // relative scale change from centre to frame edge; guess
   double jitter_px = 0.3;     // per-frame translation jitter (std. dev., px); guess
+  // Pinhole camera for what stands above the ground (the oblique preset's
+  // buildings): focal length, px (the altitude is focal_px x GSD, so 300 m
+  // at 0.3 m/px), and tilt of the optical axis from nadir, degrees (negative
+  // = the preset's: 35 for oblique, else 0). The tilt also foreshortens the
+  // ground: the image scale falls towards the top by tan(tilt) / focal_px
+  // per px.
+  double focal_px = 1000;
+  double tilt_deg = -1;
 
   // Sensor.
   // Vehicles and occluders are drawn with their pixel-area coverage, sampled
@@ -183,6 +194,9 @@ struct SimulatedFrame {
   std::vector<std::vector<cv::Point2d>> occluders;
   cv::Mat labels;  // CV_32SC1 id of the visible vehicle body per pixel, 0 = none (if requested)
   cv::Matx33d image_from_world;  // metres -> px of this frame's content
+  // Outlines (image px, convex) of the buildings that stand above the ground
+  // (walls and roof, SimulationPreset::kOblique), drawn above the vehicles.
+  std::vector<std::vector<cv::Point2d>> structures;
   bool fault = false;            // a fault was injected into this frame
 };
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -331,6 +332,62 @@ TEST(SimulatorTest, BadOptionsThrowNamingTheKey) {
   o = SimulationOptions();
   o.gsd_m_per_px = 0;
   EXPECT_THROW(Simulator{o}, Error);
+}
+
+TEST(SimulatorTest, ObliqueBuildingsStandAboveTheGroundAndHideWhatIsBehindThem) {
+  SimulationOptions o;
+  o.preset = "oblique";
+  o.width = 640;
+  o.height = 360;
+  o.frames = 20;
+  o.gsd_m_per_px = 0.15;
+  o.render_labels = true;
+  Simulator sim(o);
+  SimulatedFrame f, first;
+  int with_structures = 0;
+  while (sim.Next(&f)) {
+    if (f.index == 0) first = f;
+    if (!f.structures.empty()) ++with_structures;
+    // No vehicle pixel lies inside a building's outline (1 px inside it).
+    for (const auto& poly : f.structures) {
+      std::vector<cv::Point2f> contour(poly.begin(), poly.end());
+      for (int r = 0; r < f.labels.rows; ++r)
+        for (int c = 0; c < f.labels.cols; ++c)
+          if (f.labels.at<int32_t>(r, c) != 0)
+            ASSERT_LT(cv::pointPolygonTest(contour, cv::Point2f(c, r), true), 1.0);
+    }
+  }
+  EXPECT_EQ(with_structures, o.frames);
+  // The ground follows the homography; a roof, nearer the camera, moves
+  // further. Over 10 frames the outlines' vertices drift from the chained
+  // ground motion by pixels at 150 m altitude (focal 1000 px), and by
+  // little with the camera 20 times higher.
+  const auto median_drift = [&](double focal_px) {
+    SimulationOptions q = o;
+    q.focal_px = focal_px;
+    q.frames = 11;
+    q.render_labels = false;
+    Simulator s(q);
+    std::vector<SimulatedFrame> frames;
+    SimulatedFrame g;
+    while (s.Next(&g)) frames.push_back(g);
+    Homography H = Homography::eye();
+    for (size_t t = 1; t < frames.size(); ++t) H = Normalized(frames[t].H_curr_from_prev * H);
+    std::vector<double> drift;
+    for (const auto& poly : frames.front().structures)
+      for (const cv::Point2d& p : poly) {
+        double nearest = INFINITY;
+        for (const auto& later : frames.back().structures)
+          for (const cv::Point2d& v : later) nearest = std::min(nearest, cv::norm(Apply(H, p) - v));
+        drift.push_back(nearest);
+      }
+    std::sort(drift.begin(), drift.end());
+    return drift.empty() ? -1.0 : drift[drift.size() / 2];
+  };
+  const double low = median_drift(1000), high = median_drift(20000);
+  EXPECT_GT(low, 2.0);
+  EXPECT_LT(high, 0.5 * low);
+  EXPECT_GE(high, 0.0);
 }
 
 }  // namespace

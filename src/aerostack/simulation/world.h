@@ -45,6 +45,13 @@ struct SceneParams {
   double overtake_relative_kmh = 10;  // centre of the pair's desired speed gap
   double parked_touching_fraction = 0.25;
   double ground_noise = 6;  // grey levels of fine ground texture
+  // Building heights are drawn in [6, 20] m times this.
+  double building_height_scale = 1;
+  // Buildings stand up from the ground (walls and a raised roof, seen with
+  // parallax from a camera at a finite altitude) instead of being painted
+  // flat into the ground texture.
+  bool tall_buildings = false;
+  double camera_tilt_deg = 0;  // camera tilt from nadir, degrees
 };
 SceneParams ResolveScene(const SimulationOptions& options);
 
@@ -111,6 +118,15 @@ struct Occluder {
   cv::Rect2d bounds;
 };
 
+// A building of a block (PaintBlock): its footprint is painted into the
+// ground texture as the roof seen from straight above; with
+// SceneParams::tall_buildings the simulator raises that roof to height_m.
+struct Building {
+  cv::Rect2d footprint;  // world metres, axis-aligned
+  double height_m = 10;
+  uint8_t wall_grey = 100;
+};
+
 class World {
  public:
   // A square world of side size_m; the texture has px_per_m pixels per metre.
@@ -124,6 +140,7 @@ class World {
   const cv::Mat& texture() const { return texture_; }
   const std::vector<Vehicle>& vehicles() const { return vehicles_; }
   const std::vector<Occluder>& occluders() const { return occluders_; }
+  const std::vector<Building>& buildings() const { return buildings_; }
   // Vehicle outline in world metres (convex, 4..8 corners) and its details.
   static void BodyOutline(const Vehicle& v, std::vector<cv::Point2d>* outline);
   // Roof, windows and cargo box (inside the outline), painted over the body.
@@ -155,6 +172,7 @@ class World {
   std::vector<Junction> junctions_;
   std::vector<Vehicle> vehicles_;
   std::vector<Occluder> occluders_;
+  std::vector<Building> buildings_;
   std::vector<std::vector<std::pair<double, int>>> lane_order_;  // per-step scratch
   Rng decisions_;
   uint8_t asphalt_ = 95;
