@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
@@ -43,7 +44,9 @@ const RegistrationOptions& Checked(const RegistrationOptions& registration,
 
 MotionDetector::MotionDetector(const RegistrationOptions& registration, const MotionOptions& motion,
                                double gsd_m_per_px, double fps)
-    : options_(motion), tracks_(Checked(registration, motion, gsd_m_per_px, fps)) {
+    : options_(motion),
+      tracks_(Checked(registration, motion, gsd_m_per_px, fps)),
+      gsd_m_per_px_(gsd_m_per_px) {
   const double kmh_to_px = PxPerFramePerKmh(gsd_m_per_px, fps);
   min_speed_px_ = motion.min_speed_kmh * kmh_to_px;
   max_speed_px_ = motion.max_speed_kmh * kmh_to_px;
@@ -55,6 +58,14 @@ MotionDetector::MotionDetector(const RegistrationOptions& registration, const Mo
 }
 
 void MotionDetector::Reset() { tracks_.Reset(); }
+
+bool IsParallax(const cv::Point2d& residual, const cv::Point2d& ground_motion, double cos_angle,
+                double max_ratio) {
+  const double g2 = ground_motion.dot(ground_motion), r2 = residual.dot(residual);
+  if (!(g2 > 0) || r2 > max_ratio * max_ratio * g2) return false;
+  const double dot = residual.dot(ground_motion);
+  return dot > 0 && dot * dot >= cos_angle * cos_angle * r2 * g2;
+}
 
 bool ResidualVelocityConsistent(const cv::Point2d& start, const cv::Point2d& mid,
                                 const cv::Point2d& now, int n, int h, double tolerance) {
@@ -89,6 +100,16 @@ void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
   out->stationary.clear();
   out->vectors.clear();
   out->clusters.clear();
+  if (options_.parallax_angle_deg > 0 && gray.cols != parallax_width_) {
+    parallax_width_ = gray.cols;
+    const double altitude_m = options_.parallax_focal_widths * gray.cols * gsd_m_per_px_;
+    const double h = options_.parallax_height_m;
+    parallax_max_ratio_ = altitude_m > 2 * h ? h / (altitude_m - h) : 1.0;
+    parallax_cos_ = std::cos(options_.parallax_angle_deg * std::numbers::pi / 180);
+  }
+  const bool parallax_test = options_.parallax_angle_deg > 0;
+  out->parallax_rejected = 0;
+  parallax_flags_.clear();
   if (reg.registered) {
     const int n_max = std::min(options_.residual_frames, tracks_.chain_depth());
     const double min2 = min_speed_px_ * min_speed_px_;
@@ -99,12 +120,17 @@ void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
       const cv::Point2d p(tracks_.position(i));
       if (length >= options_.min_track_frames) {
         const int n = std::min(length, n_max);
-        const cv::Point2d mapped =
-            Apply(tracks_.H_curr_from(n), cv::Point2d(tracks_.position(i, n)));
+        const cv::Point2d start(tracks_.position(i, n));
+        const cv::Point2d mapped = Apply(tracks_.H_curr_from(n), start);
         const cv::Point2d v = (p - mapped) * (1.0 / n);
         const double speed2 = v.x * v.x + v.y * v.y;
         if (std::isfinite(speed2) && speed2 >= min2 && speed2 <= max2 &&
             Consistent(i, n, p, mapped)) {
+          const bool parallax =
+              parallax_test &&
+              IsParallax(p - mapped, mapped - start, parallax_cos_, parallax_max_ratio_);
+          parallax_flags_.push_back(parallax);
+          out->parallax_rejected += parallax;
           MotionVector& mv = out->vectors.emplace_back();
           mv.track_id = tracks_.id(i);
           mv.position = p;
@@ -116,6 +142,17 @@ void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
       }
       if (tracks_.inlier(i)) out->stationary.push_back(p);
     }
+  }
+  // A frame with parallax shows it on many tracks (a building's walls and
+  // roof give hundreds); below parallax_min_vectors the candidates are
+  // vehicles that happen to move along the ground's motion, and stay.
+  if (out->parallax_rejected >= options_.parallax_min_vectors && out->parallax_rejected > 0) {
+    size_t kept = 0;
+    for (size_t j = 0; j < out->vectors.size(); ++j)
+      if (!parallax_flags_[j]) out->vectors[kept++] = out->vectors[j];
+    out->vectors.resize(kept);
+  } else {
+    out->parallax_rejected = 0;
   }
   timings_.vectors_ms = watch.ElapsedMs();
   watch.Restart();

@@ -16,6 +16,11 @@
 // across the motion) with its axis-aligned hull clipped to the frame. Each
 // member's direction is blended with its cluster's direction.
 //
+// Tracks whose residual runs along the ground's own image motion, and is
+// short enough for a static point above the ground (walls, roofs: plane +
+// parallax, motion.parallax_angle_deg), are no motion vectors when the frame
+// holds at least motion.parallax_min_vectors of them.
+//
 // An unregistered frame (see registration) has no motion vectors and no
 // clusters; the tracks restart from that frame.
 #pragma once
@@ -45,6 +50,14 @@ struct MotionTimings {
 // |now - start| / n (motion.max_velocity_inconsistency).
 bool ResidualVelocityConsistent(const cv::Point2d& start, const cv::Point2d& mid,
                                 const cv::Point2d& now, int n, int h, double tolerance);
+
+// The parallax test of motion.parallax_angle_deg: true iff `residual` (a
+// track's position minus where the ground homography puts its start) lies
+// within the angle whose cosine is cos_angle of `ground_motion` (the image
+// displacement of the ground point at the track's start over the same
+// frames), pointing the same way, and is at most max_ratio times as long.
+bool IsParallax(const cv::Point2d& residual, const cv::Point2d& ground_motion, double cos_angle,
+                double max_ratio);
 
 class MotionDetector {
  public:
@@ -87,6 +100,10 @@ class MotionDetector {
   std::vector<cv::Point2d> member_positions_;
   std::vector<double> vx_, vy_;
   MotionTimings timings_;
+  double gsd_m_per_px_;
+  int parallax_width_ = -1;  // image width the parallax limits are for
+  double parallax_max_ratio_ = 0, parallax_cos_ = 1;
+  std::vector<char> parallax_flags_;  // per out->vectors entry, this frame
 };
 
 }  // namespace aerostack

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "aerostack/testing/motion_acceptance.h"
 #include "aerostack/testing/synthetic_scene.h"
 #include "aerostack/util/error.h"
 
@@ -137,6 +138,47 @@ TEST(MotionDetectorTest, BadArgumentsThrowErrors) {
   motion = {};
   motion.max_speed_kmh = 1.0;
   EXPECT_THROW(MotionDetector(reg, motion, kGsd, kFps), Error);
+}
+
+TEST(MotionDetectorTest, ParallaxTestTakesResidualsAlongTheGroundMotionForStructure) {
+  const double cos15 = std::cos(15 * 3.14159265358979 / 180);
+  const cv::Point2d ground(10, 0);
+  EXPECT_TRUE(IsParallax({2, 0}, ground, cos15, 0.3));     // along it, 0.2 of it
+  EXPECT_TRUE(IsParallax({2, 0.5}, ground, cos15, 0.3));   // 14 degrees off
+  EXPECT_FALSE(IsParallax({2, 0.6}, ground, cos15, 0.3));  // 16.7 degrees off
+  EXPECT_FALSE(IsParallax({-2, 0}, ground, cos15, 0.3));   // against it: a vehicle
+  EXPECT_FALSE(IsParallax({0, 2}, ground, cos15, 0.3));    // across it
+  EXPECT_FALSE(IsParallax({3.5, 0}, ground, cos15, 0.3));  // faster than 0.3 of it
+  EXPECT_FALSE(IsParallax({1, 0}, {0, 0}, cos15, 0.3));    // the ground stands still
+}
+
+// Buildings 12-40 m tall under a camera flying past them at 200 m altitude
+// (the simulator's oblique preset): their walls and roofs move against the
+// ground and, without the parallax test, give spurious motion clusters
+// (17.9 per frame); the test removes a third of them (11.8; the rest lie on
+// occlusion edges, where a corner of roof and ground slides along the edge,
+// and on ground the registration, pulled by the buildings, leaves off by
+// 0.3 px per frame) and keeps the vehicles.
+TEST(MotionDetectorTest, BuildingsSeenWithParallaxGiveFewerSpuriousClusters) {
+  SimulationOptions sim;
+  sim.preset = "oblique";
+  sim.width = 960;
+  sim.height = 540;
+  sim.frames = 80;
+  sim.gsd_m_per_px = 0.2;
+  sim.seed = 1;
+  MotionOptions off;
+  off.parallax_angle_deg = 0;
+  const testing::MotionScore with = testing::ScoreSimulation(sim, RegistrationOptions{},
+                                                             MotionOptions{});
+  const testing::MotionScore without = testing::ScoreSimulation(sim, RegistrationOptions{}, off);
+  ASSERT_GT(without.eligible10, 50);
+  EXPECT_GT(without.SpuriousPerFrame(), 1.0);
+  EXPECT_LT(with.SpuriousPerFrame(), 0.8 * without.SpuriousPerFrame());
+  EXPECT_GT(with.Recall10(), without.Recall10() - 0.02);
+  std::printf("spurious clusters per frame %.2f / %.2f, recall %.3f / %.3f (test on / off)\n",
+              with.SpuriousPerFrame(), without.SpuriousPerFrame(), with.Recall10(),
+              without.Recall10());
 }
 
 }  // namespace

@@ -19,6 +19,18 @@ void MotionOptions::DescribeFields(OptionSet* set) {
            "largest difference of the residual velocities over the older and newer half of the "
            "baseline, as a fraction of the residual speed (0 = off)",
            Range{0.0, 100.0});
+  set->Add("parallax_angle_deg", &parallax_angle_deg,
+           "a residual within this angle of the ground's image motion, and at most "
+           "parallax_height_m / (altitude - parallax_height_m) times as long, is static 3D "
+           "structure, degrees (0 = off)",
+           Range{0.0, 90.0});
+  set->Add("parallax_min_vectors", &parallax_min_vectors,
+           "the parallax test acts in frames where at least this many residuals pass it",
+           Range{0, 1e9});
+  set->Add("parallax_height_m", &parallax_height_m,
+           "tallest static structure the parallax test allows for, m", Range{0.0, 10000.0});
+  set->Add("parallax_focal_widths", &parallax_focal_widths,
+           "assumed focal length in image widths (altitude = focal x GSD)", Range{0.05, 100.0});
   set->Add("cluster_distance_m", &cluster_distance_m, "single-linkage position threshold, m",
            Range{0.0, 1000.0});
   set->Add("cluster_length_m", &cluster_length_m,

@@ -44,6 +44,32 @@ struct MotionOptions {
   // 1.0 [GUESS]: removes most spurious clusters for little recall; 0.5
   // removes more but costs recall (docs/measurements.md).
   double max_velocity_inconsistency = 1.0;
+  // Parallax is not motion (plane + parallax): seen from a translating
+  // camera, a point h metres above the ground plane, at distance Z from the
+  // camera, keeps a residual after the ground homography of
+  // gamma = h / (Z - h) times the ground's own image motion over the same
+  // frames, and in the same direction (both point away from the epipole).
+  // A vehicle's residual is its own velocity, in any direction. A track
+  // whose residual lies within parallax_angle_deg of the ground's motion at
+  // its start point and is at most gamma_max times as long is taken for
+  // static 3D structure (walls, roofs, poles, trees) and is no motion
+  // vector. gamma_max = min(1, H / (Z - H)), H = parallax_height_m and Z
+  // the camera's altitude, focal x GSD, with a focal length of
+  // parallax_focal_widths image widths (0.7: a 71-degree horizontal field of
+  // view, as on common camera drones; Z = 269 m for a 1280 px image at 0.3
+  // m/px, where gamma_max is 0.13). What it costs: a vehicle driving
+  // against the camera's travel, within the angle, slower than gamma_max
+  // times the ground's image speed, is lost too. [GUESS: 15 degrees,
+  // structures up to 30 m; docs/measurements.md, parallax]. 0 = off.
+  // The test acts in frames where at least parallax_min_vectors residuals
+  // pass it: static structure seen with parallax gives hundreds (a
+  // building's walls and roof), while on the flat simulated presets the
+  // vehicles that happen to pass it are at most 27 per frame (urban seed 4;
+  // a slow car driving against the camera's travel) [GUESS, measured].
+  int parallax_min_vectors = 50;
+  double parallax_angle_deg = 15.0;
+  double parallax_height_m = 30.0;
+  double parallax_focal_widths = 0.7;
 
   // Single linkage (METHOD.md 3): vectors i and j are linked iff
   // |p_i - p_j| <= cluster_distance_m / g and

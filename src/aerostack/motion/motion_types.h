@@ -48,6 +48,7 @@ struct MotionFrame {
   int tracked_features = 0;       // tracks that survived KLT + forward-backward check
   int homography_inliers = 0;
   double median_residual_px = 0;  // median reprojection error of the inliers
+  int parallax_rejected = 0;      // residuals taken for static 3D structure (motion_detector.h)
 };
 
 }  // namespace aerostack
