@@ -34,9 +34,26 @@
 namespace aerostack {
 namespace {
 
+// The detection metrics plus what they do not count.
 struct Counts {
-  long long tp = 0, fp = 0, fn = 0, boxes = 0, parallax_fp = 0, frames = 0;
+  EvaluationAccumulator metrics;
+  long long boxes = 0, parallax_fp = 0;
+  void Merge(const Counts& other) {
+    metrics.Merge(other.metrics);
+    boxes += other.boxes;
+    parallax_fp += other.parallax_fp;
+  }
 };
+
+// "| P | R | f | boxes/frame | false/frame | parallax false/frame" cells.
+std::string Cells(const Counts& c) {
+  const EvaluationResult r = c.metrics.Result(ModpConvention::kF4de);
+  const double n = static_cast<double>(std::max<long long>(r.frames, 1));
+  char text[160];
+  std::snprintf(text, sizeof text, "%.3f | %.3f | %.3f | %.2f | %.2f | %.2f", r.precision, r.recall,
+                r.f_score, c.boxes / n, r.fp / n, c.parallax_fp / n);
+  return text;
+}
 
 bool InsideAny(const cv::Point2d& p, const std::vector<std::vector<cv::Point2d>>& polygons) {
   for (const auto& poly : polygons) {
@@ -77,7 +94,6 @@ int Run(int argc, char** argv) {
       "| preset | seed | method | P | R | f | boxes/frame | false/frame | parallax false/frame "
       "| H error px | ms/frame |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::map<std::string, Counts> pooled;
-  std::map<std::string, int> clips;
   for (const std::string& preset : presets) {
     for (int seed : seeds) {
       SimulationOptions sim;
@@ -133,43 +149,27 @@ int Run(int argc, char** argv) {
           std::vector<Box> boxes;
           for (const Detection& d : result.detections) boxes.push_back(d.box);
           const FrameMatch m = MatchFrame(eval, static_cast<int>(t), moving[t], boxes);
-          c.tp += m.tp();
-          c.fp += m.fp();
-          c.fn += m.fn();
+          c.metrics.Add(m);
           c.boxes += static_cast<long long>(boxes.size());
           for (int i : m.false_positives) {
             const Box& b = boxes[i];
             if (InsideAny({b.x + 0.5 * b.w, b.y + 0.5 * b.h}, structures[t])) ++c.parallax_fp;
           }
-          ++c.frames;
         }
-        const double ms = watch.ElapsedMs() / std::max<long long>(c.frames, 1);
+        const double ms = watch.ElapsedMs() / std::max<size_t>(images.size(), 1);
         std::sort(h_err.begin(), h_err.end());
         const double h_median = h_err.empty() ? 0.0 : h_err[h_err.size() / 2];
-        const double p = Precision(c.tp, c.fp), r = Recall(c.tp, c.fn);
-        const double n = static_cast<double>(std::max<long long>(c.frames, 1));
-        std::printf("| %s | %d | %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.1f |\n",
-                    preset.c_str(), seed, method.c_str(), p, r, FScore(p, r), c.boxes / n,
-                    c.fp / n, c.parallax_fp / n, h_median, ms);
+        std::printf("| %s | %d | %s | %s | %.2f | %.1f |\n", preset.c_str(), seed, method.c_str(),
+                    Cells(c).c_str(), h_median, ms);
         std::fflush(stdout);
-        Counts& all = pooled[preset + " " + method];
-        all.tp += c.tp;
-        all.fp += c.fp;
-        all.fn += c.fn;
-        all.boxes += c.boxes;
-        all.parallax_fp += c.parallax_fp;
-        all.frames += c.frames;
+        pooled[preset + " " + method].Merge(c);
       }
     }
   }
-  std::printf("\n| preset, method (all seeds) | P | R | f | boxes/frame | false/frame | "
-              "parallax false/frame |\n|---|---|---|---|---|---|---|\n");
-  for (const auto& [name, c] : pooled) {
-    const double p = Precision(c.tp, c.fp), r = Recall(c.tp, c.fn);
-    const double n = static_cast<double>(std::max<long long>(c.frames, 1));
-    std::printf("| %s | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f |\n", name.c_str(), p, r,
-                FScore(p, r), c.boxes / n, c.fp / n, c.parallax_fp / n);
-  }
+  std::printf(
+      "\n| preset, method (all seeds) | P | R | f | boxes/frame | false/frame | "
+      "parallax false/frame |\n|---|---|---|---|---|---|---|\n");
+  for (const auto& [name, c] : pooled) std::printf("| %s | %s |\n", name.c_str(), Cells(c).c_str());
   return 0;
 }
 

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "aerostack/geometry/ground_speed.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
-#include "aerostack/geometry/ground_speed.h"
 #include "aerostack/util/statistics.h"
 #include "aerostack/util/timer.h"
 
@@ -126,9 +126,8 @@ void MotionDetector::Process(const cv::Mat& gray, MotionFrame* out) {
         const double speed2 = v.x * v.x + v.y * v.y;
         if (std::isfinite(speed2) && speed2 >= min2 && speed2 <= max2 &&
             Consistent(i, n, p, mapped)) {
-          const bool parallax =
-              parallax_test &&
-              IsParallax(p - mapped, mapped - start, parallax_cos_, parallax_max_ratio_);
+          const bool parallax = parallax_test && IsParallax(p - mapped, mapped - start,
+                                                            parallax_cos_, parallax_max_ratio_);
           parallax_flags_.push_back(parallax);
           out->parallax_rejected += parallax;
           MotionVector& mv = out->vectors.emplace_back();

@@ -169,8 +169,8 @@ TEST(MotionDetectorTest, BuildingsSeenWithParallaxGiveFewerSpuriousClusters) {
   sim.seed = 1;
   MotionOptions off;
   off.parallax_angle_deg = 0;
-  const testing::MotionScore with = testing::ScoreSimulation(sim, RegistrationOptions{},
-                                                             MotionOptions{});
+  const testing::MotionScore with =
+      testing::ScoreSimulation(sim, RegistrationOptions{}, MotionOptions{});
   const testing::MotionScore without = testing::ScoreSimulation(sim, RegistrationOptions{}, off);
   ASSERT_GT(without.eligible10, 50);
   EXPECT_GT(without.SpuriousPerFrame(), 1.0);

@@ -63,9 +63,10 @@ struct MotionOptions {
   // structures up to 30 m; docs/measurements.md, parallax]. 0 = off.
   // The test acts in frames where at least parallax_min_vectors residuals
   // pass it: static structure seen with parallax gives hundreds (a
-  // building's walls and roof), while on the flat simulated presets the
-  // vehicles that happen to pass it are at most 27 per frame (urban seed 4;
-  // a slow car driving against the camera's travel) [GUESS, measured].
+  // building's walls and roof), while on flat simulated clips the vehicles
+  // that happen to pass it (slow cars driving against the camera's travel)
+  // were at most 27 in a frame (urban seed 4); acting on fewer cost calm
+  // seed 1 0.022 f [GUESS, measured].
   int parallax_min_vectors = 50;
   double parallax_angle_deg = 15.0;
   double parallax_height_m = 30.0;

@@ -286,8 +286,8 @@ void Simulator::Impl::DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view
     const simulation::Building& b = buildings[index];
     if (b.height_m >= 0.9 * altitude_m) continue;
     const cv::Rect2d& f = b.footprint;
-    const cv::Point2d base[4] = {{f.x, f.y}, {f.x + f.width, f.y},
-                                 {f.x + f.width, f.y + f.height}, {f.x, f.y + f.height}};
+    const cv::Point2d base[4] = {
+        {f.x, f.y}, {f.x + f.width, f.y}, {f.x + f.width, f.y + f.height}, {f.x, f.y + f.height}};
     cv::Point2d roof[4];
     for (int i = 0; i < 4; ++i) roof[i] = GroundImageOf(base[i], b.height_m);
     // Cull by the world bounds of base and roof.
@@ -309,10 +309,11 @@ void Simulator::Impl::DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view
       const double length = std::hypot(e.x, e.y);
       const cv::Point2d u = e / length;
       // A wall point `along` metres from corner i at `z` metres height.
-      const auto at = [&](double along, double z) { return Apply(G, GroundImageOf(a + u * along, z)); };
+      const auto at = [&](double along, double z) {
+        return Apply(G, GroundImageOf(a + u * along, z));
+      };
       poly = {at(0, 0), at(length, 0), at(length, b.height_m), at(0, b.height_m)};
-      const uint8_t grey =
-          std::abs(e.x) > std::abs(e.y) ? b.wall_grey : grey_of(b.wall_grey * 0.8);
+      const uint8_t grey = std::abs(e.x) > std::abs(e.y) ? b.wall_grey : grey_of(b.wall_grey * 0.8);
       fill(poly, grey);
       label(poly, 0);
       // Windows 1.4 x 1.4 m, 3 m apart along the wall, one row per 3.2 m floor.
@@ -341,8 +342,8 @@ void Simulator::Impl::DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view
       // texture px -> world m -> raised ground point -> image px -> patch px.
       const double k = altitude_m / (altitude_m - b.height_m);
       const cv::Matx33d raise(k, 0, (1 - k) * nadir.x, 0, k, (1 - k) * nadir.y, 0, 0, 1);
-      const cv::Matx33d patch_from_texture = Translation(-c0, -r0) * G * raise *
-                                             cv::Matx33d(1 / ppm, 0, 0, 0, 1 / ppm, 0, 0, 0, 1);
+      const cv::Matx33d patch_from_texture =
+          Translation(-c0, -r0) * G * raise * cv::Matx33d(1 / ppm, 0, 0, 0, 1 / ppm, 0, 0, 0, 1);
       cv::warpPerspective(world->texture(), roof_patch, cv::Mat(patch_from_texture),
                           cv::Size(c1 - c0, r1 - r0), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
       const int subrows = std::max(1, o.antialias_subrows);

@@ -100,9 +100,10 @@ struct SimulationOptions {
   static constexpr const char* kSection = "simulation";
   // Validated against the preset names; an unknown name throws
   // aerostack::Error naming it (Check()).
-  std::string preset = "urban";  // urban|occlusion|parked|texture|overtake|turning|dense|calm|oblique
-  int width = 1280;              // px
-  int height = 720;              // px
+  // urban|occlusion|parked|texture|overtake|turning|dense|calm|oblique
+  std::string preset = "urban";
+  int width = 1280;  // px
+  int height = 720;  // px
   int frames = 400;
   int seed = 1;
   double gsd_m_per_px = 0.3;      // ground sampling distance; 0.3 m/px as the paper's sequences
@@ -197,7 +198,7 @@ struct SimulatedFrame {
   // Outlines (image px, convex) of the buildings that stand above the ground
   // (walls and roof, SimulationPreset::kOblique), drawn above the vehicles.
   std::vector<std::vector<cv::Point2d>> structures;
-  bool fault = false;            // a fault was injected into this frame
+  bool fault = false;  // a fault was injected into this frame
 };
 
 class Simulator {
