@@ -27,8 +27,13 @@
 // the pixels c0..c1, r0..r1 is (c0, r0, c1-c0+1, r1-r0+1), as cv::boundingRect.
 //
 // Camera: image_from_world G_t = C * P_t * S_t * R_t * T_t (centre the image,
-// small perspective, zoom, yaw, translate to the UAV ground point) plus
-// per-frame jitter; H_curr_from_prev = G_t * inverse(G_prev), exact.
+// small perspective plus the tilt's foreshortening, zoom, yaw, translate to
+// the UAV ground point) plus per-frame jitter; H_curr_from_prev = G_t *
+// inverse(G_prev), exact for the ground. What stands above the ground (the
+// oblique preset's buildings) is seen by a pinhole focal_px * gsd metres up,
+// shifted back by altitude * tan(tilt): a point at height h is drawn at
+// G_t of the ground point on the ray from the camera through it, so it moves
+// against the ground as the camera translates (parallax).
 //
 // Fault injection (for the reliability tests), active for frames
 // [fault_start, fault_start + fault_frames):
