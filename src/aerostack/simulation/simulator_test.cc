@@ -353,8 +353,9 @@ TEST(SimulatorTest, ObliqueBuildingsStandAboveTheGroundAndHideWhatIsBehindThem) 
       std::vector<cv::Point2f> contour(poly.begin(), poly.end());
       for (int r = 0; r < f.labels.rows; ++r)
         for (int c = 0; c < f.labels.cols; ++c)
-          if (f.labels.at<int32_t>(r, c) != 0)
+          if (f.labels.at<int32_t>(r, c) != 0) {
             ASSERT_LT(cv::pointPolygonTest(contour, cv::Point2f(c, r), true), 1.0);
+          }
     }
   }
   EXPECT_EQ(with_structures, o.frames);
