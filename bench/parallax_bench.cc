@@ -153,7 +153,7 @@ int Run(int argc, char** argv) {
           c.boxes += static_cast<long long>(boxes.size());
           for (int i : m.false_positives) {
             const Box& b = boxes[i];
-            if (InsideAny({b.x + 0.5 * b.w, b.y + 0.5 * b.h}, structures[t])) ++c.parallax_fp;
+            if (InsideAny(b.center(), structures[t])) ++c.parallax_fp;
           }
         }
         const double ms = watch.ElapsedMs() / std::max<size_t>(images.size(), 1);

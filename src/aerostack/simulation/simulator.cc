@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "aerostack/geometry/box.h"
 #include "aerostack/simulation/raster.h"
 #include "aerostack/simulation/world.h"
 #include "aerostack/util/error.h"
@@ -206,6 +207,7 @@ struct Simulator::Impl {
   std::vector<SimulatedObject> last_objects;
   std::vector<std::vector<cv::Point2d>> last_occluders, last_structures;
   cv::Mat roof_patch;
+  std::vector<std::pair<double, int>> building_order;  // painter's order of DrawBuildings
   std::vector<cv::Point2d> outline_world, outline_img, scratch;
   std::vector<float> coverage;
   std::vector<simulation::Occluder::Detail> details;
@@ -274,34 +276,33 @@ void Simulator::Impl::DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view
   const auto grey_of = [](double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0)); };
   // Painter's order: a building nearer the nadir leans over the ones behind it.
   const auto& buildings = world->buildings();
-  std::vector<std::pair<double, int>> order;
+  const auto centre_of = [](const cv::Rect2d& f) {
+    return cv::Point2d(f.x + 0.5 * f.width, f.y + 0.5 * f.height);
+  };
+  building_order.clear();
   for (int i = 0; i < static_cast<int>(buildings.size()); ++i) {
-    const cv::Rect2d& f = buildings[i].footprint;
-    const cv::Point2d d = cv::Point2d(f.x + 0.5 * f.width, f.y + 0.5 * f.height) - nadir;
-    order.emplace_back(-(d.x * d.x + d.y * d.y), i);
+    const cv::Point2d d = centre_of(buildings[i].footprint) - nadir;
+    building_order.emplace_back(-(d.x * d.x + d.y * d.y), i);
   }
-  std::sort(order.begin(), order.end());
-  std::vector<cv::Point2d> poly(4), hull_in;
-  for (const auto& [unused, index] : order) {
+  std::sort(building_order.begin(), building_order.end());
+  std::vector<cv::Point2d>& poly = outline_img;
+  for (const auto& [unused, index] : building_order) {
     const simulation::Building& b = buildings[index];
     if (b.height_m >= 0.9 * altitude_m) continue;
     const cv::Rect2d& f = b.footprint;
     const cv::Point2d base[4] = {
         {f.x, f.y}, {f.x + f.width, f.y}, {f.x + f.width, f.y + f.height}, {f.x, f.y + f.height}};
     cv::Point2d roof[4];
-    for (int i = 0; i < 4; ++i) roof[i] = GroundImageOf(base[i], b.height_m);
-    // Cull by the world bounds of base and roof.
-    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-    for (int i = 0; i < 4; ++i)
-      for (const cv::Point2d& q : {base[i], roof[i]}) {
-        x0 = std::min(x0, q.x);
-        y0 = std::min(y0, q.y);
-        x1 = std::max(x1, q.x);
-        y1 = std::max(y1, q.y);
-      }
-    if ((cv::Rect2d(x0, y0, x1 - x0, y1 - y0) & view).area() <= 0) continue;
+    scratch.clear();  // base and roof corners, world m
+    for (int i = 0; i < 4; ++i) {
+      roof[i] = GroundImageOf(base[i], b.height_m);
+      scratch.push_back(base[i]);
+      scratch.push_back(roof[i]);
+    }
+    const Box bounds = BoundingBox(scratch);
+    if ((cv::Rect2d(bounds.x, bounds.y, bounds.w, bounds.h) & view).area() <= 0) continue;
 
-    const cv::Point2d centre(f.x + 0.5 * f.width, f.y + 0.5 * f.height);
+    const cv::Point2d centre = centre_of(f);
     for (int i = 0; i < 4; ++i) {
       const cv::Point2d a = base[i], e = base[(i + 1) % 4] - base[i];
       const auto side = [&](const cv::Point2d& p) { return e.cross(p - a); };
@@ -326,18 +327,13 @@ void Simulator::Impl::DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view
     }
 
     // Roof: the footprint's texture seen at the roof's height.
-    for (int i = 0; i < 4; ++i) poly[i] = Apply(G, roof[i]);
-    double rx0 = INFINITY, ry0 = INFINITY, rx1 = -INFINITY, ry1 = -INFINITY;
-    for (const cv::Point2d& q : poly) {
-      rx0 = std::min(rx0, q.x);
-      ry0 = std::min(ry0, q.y);
-      rx1 = std::max(rx1, q.x);
-      ry1 = std::max(ry1, q.y);
-    }
-    const int c0 = std::max(0, static_cast<int>(std::floor(rx0)) - 1);
-    const int r0 = std::max(0, static_cast<int>(std::floor(ry0)) - 1);
-    const int c1 = std::min(W, static_cast<int>(std::ceil(rx1)) + 2);
-    const int r1 = std::min(H, static_cast<int>(std::ceil(ry1)) + 2);
+    poly.assign(roof, roof + 4);
+    for (cv::Point2d& q : poly) q = Apply(G, q);
+    const Box rb = BoundingBox(poly);
+    const int c0 = std::max(0, static_cast<int>(std::floor(rb.x)) - 1);
+    const int r0 = std::max(0, static_cast<int>(std::floor(rb.y)) - 1);
+    const int c1 = std::min(W, static_cast<int>(std::ceil(rb.right())) + 2);
+    const int r1 = std::min(H, static_cast<int>(std::ceil(rb.bottom())) + 2);
     if (c1 > c0 && r1 > r0) {
       // texture px -> world m -> raised ground point -> image px -> patch px.
       const double k = altitude_m / (altitude_m - b.height_m);
@@ -358,12 +354,8 @@ void Simulator::Impl::DrawBuildings(const cv::Matx33d& G, const cv::Rect2d& view
           });
       label(poly, 0);
     }
-    hull_in.clear();
-    for (int i = 0; i < 4; ++i) {
-      hull_in.push_back(Apply(G, base[i]));
-      hull_in.push_back(Apply(G, roof[i]));
-    }
-    structures->push_back(simulation::ConvexHull(hull_in));
+    for (cv::Point2d& q : scratch) q = Apply(G, q);
+    structures->push_back(simulation::ConvexHull(scratch));
   }
 }
 
