@@ -45,8 +45,9 @@ aerostack_add_test(NAME detection/vehicle_detector_test SOURCES vehicle_detector
 # Detector training (sample extraction, mining, held-out evaluation); used by
 # `aerostack train-detector`, kept out of the detection library itself.
 aerostack_add_library(NAME detector_training
-  SOURCES detector_training.cc
+  SOURCES detector_training.cc training_augmentation.cc
   DEPS aerostack_detection aerostack_simulation aerostack_io opencv_imgcodecs)
 aerostack_add_test(NAME detection/detector_training_test SOURCES detector_training_test.cc DEPS aerostack_detector_training)
+aerostack_add_test(NAME detection/training_augmentation_test SOURCES training_augmentation_test.cc DEPS aerostack_detector_training)
 aerostack_add_test(NAME detection/shipped_model_slow_test SOURCES shipped_model_slow_test.cc
   DEPS aerostack_detector_training LABELS slow)

@@ -54,6 +54,10 @@ void DetectorTrainingOptions::DescribeFields(OptionSet* set) {
            Range{1.0, 10.0});
   set->Add("scale_jitter", &scale_jitter,
            "positives scaled by a log-uniform factor in [1/(1+j), 1+j]; 0 = off", Range{0.0, 1.0});
+  set->Add("off_scale_factor", &off_scale_factor,
+           "each vehicle also gives negatives scaled by 1/f and f (too small, too large); 0 = off",
+           Range{0.0, 4.0});
+  augment.DescribeFields(set);
   set->Add("negatives_per_image", &negatives_per_image, "random background samples per image",
            Range{0, 10000});
   set->Add("hard_negative_rounds", &hard_negative_rounds, "hard-negative mining rounds",
@@ -78,6 +82,7 @@ void DetectorTrainingOptions::DescribeFields(OptionSet* set) {
 
 void DetectorTrainingOptions::Check() const {
   CheckFields(*this);
+  augment.Check();
   if (drone_dir.empty() && gt_video.empty() && simulate.empty()) {
     throw Error(
         "train_detector: give a source of vehicles (drone_dir, gt_video + gt, or simulate)");
@@ -402,6 +407,12 @@ void ExtractImageSamples(const DetectorTrainingOptions& o, const ChannelOptions&
         extractor.Add(im.grey, v.center, v.direction + flip * M_PI, s * k, mirror == 1, 1, pos);
       }
     }
+    if (o.off_scale_factor > 1 && neg != nullptr) {
+      const bool flip = Uniform(&jitter_rng) < 0.5, mirror = Uniform(&jitter_rng) < 0.5;
+      const double direction = v.direction + (flip ? M_PI : 0.0);
+      extractor.Add(im.grey, v.center, direction, s / o.off_scale_factor, mirror, -1, neg);
+      extractor.Add(im.grey, v.center, direction, s * o.off_scale_factor, !mirror, -1, neg);
+    }
     if (object_sum != nullptr) {
       object_sum->w += v.width * s;
       object_sum->h += v.length * s;
@@ -547,6 +558,7 @@ void Evaluate(const DetectorTrainingOptions& o, const ChannelOptions& channels,
     // Held-out windows at the vehicles' own size.
     DetectorTrainingOptions plain = o;
     plain.scale_jitter = 0;
+    plain.off_scale_factor = 0;
     std::vector<SampleSet> hp(images.size()), hn(images.size());
     tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
       hp[i].num_features = hn[i].num_features = dim;
@@ -609,6 +621,27 @@ void Evaluate(const DetectorTrainingOptions& o, const ChannelOptions& channels,
   }
 }
 
+// Appends o.augment.copies degraded copies of every training image (same
+// labels), in image order, each with its own seeded draws.
+void AddDegradedCopies(const DetectorTrainingOptions& o, std::vector<LabelledImage>* images) {
+  std::vector<size_t> training;
+  for (size_t i = 0; i < images->size(); ++i) {
+    if (!(*images)[i].holdout) training.push_back(i);
+  }
+  const size_t copies = static_cast<size_t>(o.augment.copies);
+  std::vector<LabelledImage> made(training.size() * copies);
+  tbb::parallel_for(size_t{0}, made.size(), [&](size_t k) {
+    const LabelledImage& src = (*images)[training[k / copies]];
+    LabelledImage& copy = made[k];
+    copy.name = src.name;
+    copy.boxes = src.boxes;
+    copy.vehicles = src.vehicles;
+    const uint64_t seed = static_cast<uint64_t>(o.seed) * 1000003ull + 7777 + k;
+    DegradeTrainingImage(o.augment, o.sample_gsd_m_per_px, src.grey, seed, &copy.grey);
+  });
+  for (auto& im : made) images->push_back(std::move(im));
+}
+
 }  // namespace
 
 DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions& boost,
@@ -649,6 +682,11 @@ DetectorModel TrainDetector(const DetectorTrainingOptions& o, const BoostOptions
   r.log.push_back(fmt::format("loaded {} images ({} training, {} held out) in {:.1f} s",
                               images.size(), r.train_images, r.holdout_images,
                               clock.ElapsedMs() / 1000));
+  if (o.evaluate_model.empty() && o.augment.copies > 0) {
+    AddDegradedCopies(o, &images);
+    r.log.push_back(fmt::format("added {} degraded copies of each training image ({:.1f} s)",
+                                o.augment.copies, clock.ElapsedMs() / 1000));
+  }
 
   DetectorModel model;
   model.channels = channels;

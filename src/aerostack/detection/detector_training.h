@@ -38,6 +38,7 @@
 #include "aerostack/detection/adaboost.h"
 #include "aerostack/detection/channel_features.h"
 #include "aerostack/detection/detector_model.h"
+#include "aerostack/detection/training_augmentation.h"
 
 namespace aerostack {
 
@@ -80,6 +81,15 @@ struct DetectorTrainingOptions {
   // GSD (a wrong GSD estimate, small and large cars). 0 = off (the shipped
   // model).
   double scale_jitter = 0.0;
+  // Off-scale negatives: each vehicle also gives two negatives, its crop
+  // scaled by 1 / f (too small for the window) and by f (too large), so the
+  // model answers to one vehicle size in metres: the GSD estimate
+  // (pipeline/gsd_estimate.h) uses it as a scale probe, and the detector's
+  // scales 1, 0.7, 0.5 cover the sizes between. 0 = off.
+  double off_scale_factor = 0.0;
+  // Degraded copies of the training images (training_augmentation.h),
+  // options train_detector.augment_*.
+  AppearanceAugmentationOptions augment;
   // Random background samples per image.
   int negatives_per_image = 40;
   // Hard-negative mining rounds, the most windows kept per image per round,
