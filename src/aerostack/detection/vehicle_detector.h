@@ -30,13 +30,16 @@ struct DetectorOptions {
   static constexpr const char* kSection = "detector";
   // Model file; empty = the shipped model (DefaultDetectorModelPath()).
   std::string model_path;
-  // Score threshold on H; used when use_model_threshold is false. The
-  // shipped model's stored threshold (0, chosen on held-out real drone
-  // images) is too strict on aerial video from another camera; -4 (with the
-  // cascade at -5) is the best on the simulated presets
-  // (docs/measurements.md). Footage far from the training domain needs its
-  // own threshold (configs/egtest01.toml).
-  double score_threshold = -4.0;
+  // Score threshold on H; used when use_model_threshold is false. 0, the
+  // shipped model's own threshold (chosen on held-out real drone images):
+  // the model is trained on degraded copies of its images too
+  // (training_augmentation.h), so its scores on aerial video from other
+  // cameras keep that scale. Detector with median stacking, thresholds
+  // -2 / 0 / 2: simulated calm and urban seeds 1-5 mean f 0.935 / 0.938 /
+  // 0.942 and 0.867 / 0.881 / 0.874; real M0703, M1303 and EgTest01
+  // (recall) best or within 0.02 of their best at 0 (docs/measurements.md,
+  // "Detector model").
+  double score_threshold = 0.0;
   // Use the threshold stored in the model file (chosen by train-detector).
   bool use_model_threshold = false;
   // Window step in cells of the aggregated channels (1 cell = shrink px at
