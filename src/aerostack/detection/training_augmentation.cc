@@ -4,11 +4,11 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <random>
 #include <vector>
 
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
+#include "aerostack/util/random.h"
 
 namespace aerostack {
 
@@ -54,19 +54,9 @@ void AppearanceAugmentationOptions::Check() const {
 
 namespace {
 
-class Draws {
- public:
-  explicit Draws(uint64_t seed) : rng_(seed * 0x9E3779B97F4A7C15ull + 0x5851F42D4C957F2Dull) {}
-  double Uniform(double lo, double hi) {
-    return lo + (hi - lo) * static_cast<double>(rng_() >> 11) * 0x1.0p-53;
-  }
-  double LogUniform(double lo, double hi) { return std::exp(Uniform(std::log(lo), std::log(hi))); }
-  bool Chance(double p) { return Uniform(0, 1) < p; }
-  uint64_t Next() { return rng_(); }
-
- private:
-  std::mt19937_64 rng_;
-};
+double LogUniform(Rng* rng, double lo, double hi) {
+  return std::exp(rng->Uniform(std::log(lo), std::log(hi)));
+}
 
 // A normalised line kernel of `length` px along `angle_rad`.
 cv::Mat MotionKernel(double length, double angle_rad) {
@@ -90,10 +80,10 @@ void DegradeTrainingImage(const AppearanceAugmentationOptions& o, double model_g
   if (grey.empty() || grey.type() != CV_8UC1) {
     throw Error("DegradeTrainingImage: expected a non-empty 8-bit grey image");
   }
-  Draws draws(seed);
+  Rng draws(seed * 0x9E3779B97F4A7C15ull + 0x5851F42D4C957F2Dull);
   // Every draw is made whether or not it is used, so one option's value
   // does not shift the others' draws.
-  const double gsd = draws.LogUniform(o.min_gsd_m_per_px, o.max_gsd_m_per_px);
+  const double gsd = LogUniform(&draws, o.min_gsd_m_per_px, o.max_gsd_m_per_px);
   const double blur_sigma = draws.Uniform(0, o.max_blur_px);
   const bool motion = draws.Chance(o.motion_blur_probability);
   const double motion_length = draws.Uniform(2, std::max(2.0, o.max_motion_blur_px));
@@ -102,13 +92,13 @@ void DegradeTrainingImage(const AppearanceAugmentationOptions& o, double model_g
   const double shadow_factor = draws.Uniform(o.min_shadow_factor, 0.85);
   const double shadow_angle = draws.Uniform(0, 2 * M_PI);
   const double shadow_offset = draws.Uniform(-0.4, 0.4);
-  const double gamma = draws.LogUniform(1.0 / o.max_gamma, o.max_gamma);
+  const double gamma = LogUniform(&draws, 1.0 / o.max_gamma, o.max_gamma);
   const double contrast = draws.Uniform(o.min_contrast, o.max_contrast);
   const double brightness = draws.Uniform(-o.max_brightness, o.max_brightness);
   const double noise_sigma = draws.Uniform(0, o.max_noise);
   const int quality =
       static_cast<int>(std::lround(draws.Uniform(o.min_jpeg_quality, o.max_jpeg_quality)));
-  const uint64_t noise_seed = draws.Next();
+  const uint64_t noise_seed = draws.Bits();
 
   // 1. The footage's pixel grid.
   const double factor = model_gsd_m_per_px / gsd;  // source px per model px
