@@ -7,8 +7,11 @@
 # and scored by `aerostack eval` (tracking metrics; on the simulator also the
 # track speeds against the ground truth's, through the true homographies).
 #   scripts/tracking_acceptance.sh [OUT_DIR]      (default /tmp/tracking_acceptance)
-# Set STAGE=track to reuse the detections in OUT_DIR. Prints one line per
-# clip and tracker; the per-clip eval output is in OUT_DIR/<clip>/.
+# Set STAGE=track to reuse the detections in OUT_DIR, SEEDS to choose the
+# simulator seeds ("1 2 3"), REAL=0 to skip the UAVDT clips, and TRACK_ARGS
+# to pass options to `aerostack track` (e.g. "--set tracking.max_coast_s=1").
+# Prints one line per clip and tracker; the per-clip eval output is in
+# OUT_DIR/<clip>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${AEROSTACK:-build/bin/aerostack}
@@ -16,6 +19,9 @@ OUT=${1:-/tmp/tracking_acceptance}
 DATA=${AEROSTACK_SHARED:-../shared}/data/uavdt
 STAGE=${STAGE:-all}
 FRAMES=${FRAMES:-400}
+SEEDS=${SEEDS:-1 2 3}
+REAL=${REAL:-1}
+read -r -a TRACK_EXTRA <<< "${TRACK_ARGS:-}"
 mkdir -p "$OUT"
 
 detect() {  # clip_dir input [flags...]
@@ -30,7 +36,7 @@ score() {  # clip_dir gt true_h gsd fps
   local d=$1 gt=$2 true_h=$3 gsd=$4 fps=$5
   for t in aerostack sort; do
     "$B" track --det "$d/det.jsonl" --homographies "$d/est_h.txt" --tracker "$t" \
-      --gsd "$gsd" --fps "$fps" --tracks-only --out "$d/$t.csv" --tracks "$d/${t}_tracks.csv" \
+      --gsd "$gsd" --fps "$fps" --tracks-only --out "$d/$t.csv" --tracks "$d/${t}_tracks.csv" "${TRACK_EXTRA[@]}" \
       > "$d/track_$t.txt"
     local speed=()
     [ -n "$true_h" ] && speed=(--tracks "$d/${t}_tracks.csv" --homographies "$true_h" --gsd "$gsd" --fps "$fps")
@@ -52,7 +58,7 @@ PY
 }
 
 for preset in urban overtake; do
-  for seed in 1 2 3; do
+  for seed in $SEEDS; do
     d="$OUT/$preset-$seed"
     mkdir -p "$d"
     if [ "$STAGE" = all ]; then
@@ -63,6 +69,7 @@ for preset in urban overtake; do
     score "$d" "$d/sim/gt_moving.txt" "$d/sim/homographies.txt" 0.3 25
   done
 done
+[ "$REAL" = 1 ] || exit 0
 for clip in M0703 M1303; do
   [ -f "$DATA/$clip/video.mp4" ] || { echo "$clip: $DATA/$clip/video.mp4 missing, skipped"; continue; }
   d="$OUT/$clip"

@@ -12,6 +12,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMpsToKmh = 3.6;
+// Below this ground speed a track's velocity gives no direction to tell
+// "along" from "across" for duplicate_max_across, m/s.
+constexpr double kMinDuplicateDirectionSpeedMps = 1.0;
 
 double HeadingDeg(cv::Point2d v) {
   double deg = std::atan2(v.x, -v.y) * 180.0 / kPi;
@@ -23,9 +26,12 @@ double HeadingDeg(cv::Point2d v) {
 
 std::string_view ToString(TrackerKind k) {
   switch (k) {
-    case TrackerKind::kOff: return "off";
-    case TrackerKind::kAerostack: return "aerostack";
-    case TrackerKind::kSort: return "sort";
+    case TrackerKind::kOff:
+      return "off";
+    case TrackerKind::kAerostack:
+      return "aerostack";
+    case TrackerKind::kSort:
+      return "sort";
   }
   return "?";
 }
@@ -56,6 +62,18 @@ void TrackingOptions::DescribeFields(OptionSet* set) {
            "an unassigned detection covering this fraction of the smaller of its and a confirmed "
            "track's box starts no track (aerostack; 1 = off)",
            Range{0.001, 1.0});
+  set->Add("duplicate_overlap", &duplicate_overlap,
+           "a confirmed track whose box keeps covering this fraction of the smaller of its and an "
+           "older confirmed track's box for duplicate_s ends (aerostack; 1 = off)",
+           Range{0.001, 1.0});
+  set->Add(
+      "duplicate_s", &duplicate_s,
+      "how long a confirmed track may overlap an older one by duplicate_overlap, s (aerostack)",
+      Range{0.0, 60.0});
+  set->Add("duplicate_max_across", &duplicate_max_across,
+           "two overlapping tracks are duplicates only if their centres lie within this many short "
+           "box sides across the older one's motion (aerostack)",
+           Range{0.0, 100.0});
   set->Add("stack_bonus", &stack_bonus,
            "assignment weight added for a detection from the stack the track last took",
            Range{0.0, 10.0});
@@ -124,6 +142,54 @@ std::vector<TrackTrail> Tracker::Trails() const {
   return out;
 }
 
+void Tracker::EndDuplicates(double time_s, std::vector<TrackSummary>* finished) {
+  // Confirmed ids grow with age, so the older of two tracks has the smaller id.
+  const size_t n = tracks_.size();
+  boxes_.resize(n);
+  for (size_t i = 0; i < n; ++i) boxes_[i] = PredictedBox(tracks_[i]);
+  ended_.assign(n, 0);
+  for (size_t j = 0; j < n; ++j) {
+    Track& t = tracks_[j];
+    bool shadowed = false;
+    for (size_t i = 0; i < n && t.id >= 0 && !shadowed; ++i) {
+      const Track& older = tracks_[i];
+      if (older.id < 0 || older.id >= t.id) continue;
+      const double smaller = std::min(boxes_[i].area(), boxes_[j].area());
+      if (smaller <= 0 ||
+          IntersectionArea(boxes_[i], boxes_[j]) / smaller < options_.duplicate_overlap) {
+        continue;
+      }
+      // Boxes on one vehicle lie along its motion (front and rear) or on
+      // each other; neighbours in two lanes lie side by side.
+      const cv::Point2d v = older.filter.velocity();
+      const double speed = std::hypot(v.x, v.y);
+      if (speed * gsd_m_per_px_ >= kMinDuplicateDirectionSpeedMps) {
+        const cv::Point2d d = boxes_[j].center() - boxes_[i].center();
+        const double across = std::abs(d.x * v.y - d.y * v.x) / speed;
+        const double short_side = std::min({boxes_[i].w, boxes_[i].h, boxes_[j].w, boxes_[j].h});
+        if (across > options_.duplicate_max_across * short_side) continue;
+      }
+      shadowed = true;
+    }
+    if (!shadowed) {
+      t.shadowed_since_s = -1;
+      continue;
+    }
+    if (t.shadowed_since_s < 0) t.shadowed_since_s = time_s;
+    ended_[j] = time_s - t.shadowed_since_s >= options_.duplicate_s;
+  }
+  size_t live = 0;
+  for (size_t j = 0; j < n; ++j) {
+    if (ended_[j]) {
+      EndTrack(tracks_[j], finished);
+      continue;
+    }
+    if (live != j) tracks_[live] = std::move(tracks_[j]);
+    ++live;
+  }
+  tracks_.erase(tracks_.begin() + static_cast<std::ptrdiff_t>(live), tracks_.end());
+}
+
 void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detections,
                      std::vector<TrackSummary>* finished) {
   const bool sort = options_.tracker == TrackerKind::kSort;
@@ -138,8 +204,8 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
   for (Track& t : tracks_) {
     if (!sort) {
       const cv::Point2d c0 = t.filter.position();
-      const double scale = std::sqrt(std::abs(cv::determinant(
-          HomographyJacobian(frame.H_curr_from_prev, c0))));
+      const double scale =
+          std::sqrt(std::abs(cv::determinant(HomographyJacobian(frame.H_curr_from_prev, c0))));
       t.filter.WarpBy(frame.H_curr_from_prev);
       if (std::isfinite(scale) && scale > 0) {
         t.w *= scale;
@@ -247,9 +313,9 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     Track& t = tracks_[r];
     if (!matched[r]) {
       ++t.missed_frames;
-      const bool expired = t.id < 0 ||
-                           (sort ? t.missed_frames > options_.sort_max_age
-                                 : frame.time_s - t.last_hit_time_s > options_.max_coast_s);
+      const bool expired =
+          t.id < 0 || (sort ? t.missed_frames > options_.sort_max_age
+                            : frame.time_s - t.last_hit_time_s > options_.max_coast_s);
       if (expired) {
         EndTrack(t, finished);
         continue;
@@ -259,6 +325,7 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     ++live;
   }
   tracks_.erase(tracks_.begin() + live, tracks_.end());
+  if (!sort && options_.duplicate_overlap < 1) EndDuplicates(frame.time_s, finished);
 
   const double accel_px = options_.accel_sigma_mps2 / gsd_m_per_px_;
   const double speed0_px = options_.initial_speed_sigma_kmh / speed_scale;
@@ -275,8 +342,8 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
       covered = smaller > 0 && IntersectionArea(b, d.box) / smaller >= options_.birth_overlap;
     }
     if (covered) continue;
-    Track t{ConstantVelocityFilter(d.box.center(), accel_px, options_.position_sigma_px,
-                                   speed0_px)};
+    Track t{
+        ConstantVelocityFilter(d.box.center(), accel_px, options_.position_sigma_px, speed0_px)};
     t.first_frame = frame.frame;
     t.first_time_s = frame.time_s;
     apply(t, d, true);

@@ -25,7 +25,9 @@
 // it lies mostly inside a confirmed track's box, birth_overlap), confirmed after
 // confirm_hits matched frames (SORT's min_hits); a tentative track that
 // misses a frame is dropped; a confirmed track coasts on its prediction up
-// to max_coast_s (aerostack) without detection, then ends. Track ids count
+// to max_coast_s (aerostack) without detection, then ends; aerostack also
+// ends a confirmed track that keeps overlapping an older one (a second track
+// on one vehicle, duplicate_overlap). Track ids count
 // from 1 in the order tracks are confirmed; detections of tentative tracks
 // keep id -1. Ended tracks leave the tracker (memory stays bounded).
 //
@@ -81,6 +83,22 @@ struct TrackingOptions {
   // simulated urban and overtake seeds 9-10 (docs/measurements.md,
   // tracking). 1 = off.
   double birth_overlap = 0.01;
+  // A confirmed track whose box keeps covering at least this fraction of
+  // the smaller of its and an older confirmed track's box for duplicate_s
+  // ends: both follow one vehicle (the detector's boxes on its front and
+  // its rear, or two stacks on it), and they would take its detection in
+  // turns, an identity switch each time. Two vehicles' boxes overlap that
+  // much only in passing (a crossing, a merge), or when the boxes are
+  // much larger than the vehicles. 1 = off [GUESS, tuned on seeds 9-10,
+  // docs/measurements.md, tracking].
+  double duplicate_overlap = 0.3;
+  double duplicate_s = 0.2;
+  // ... and only if their centres lie within this many short box sides of
+  // each other across the older track's motion (when it moves at >= 1 m/s):
+  // a vehicle's front and rear boxes lie along its motion, cars in
+  // neighbouring lanes (whose boxes overlap in an oblique view) side by side
+  // [GUESS, docs/measurements.md, tracking].
+  double duplicate_max_across = 0.5;
   // Weight added when the detection comes from the stack the track last
   // took [GUESS].
   double stack_bonus = 0.5;
@@ -116,7 +134,7 @@ struct TrackingOptions {
 // One frame's camera motion and time, from the pipeline's FrameResult.
 struct TrackerFrame {
   int frame = 0;
-  double time_s = 0;       // seconds since the first frame
+  double time_s = 0;        // seconds since the first frame
   bool registered = false;  // false: camera motion unknown (ends every track)
   Homography H_curr_from_prev = Homography::eye();
 };
@@ -161,6 +179,7 @@ class Tracker {
     int hits = 0;
     int missed_frames = 0;
     int last_stack_id = -1;
+    double shadowed_since_s = -1;  // start of the overlap with an older track, s (-1: none)
     int first_frame = 0, last_frame = 0;
     double first_time_s = 0, last_hit_time_s = 0;
     double path_px_m = 0;        // path length up to path_anchor, m
@@ -172,6 +191,9 @@ class Tracker {
   };
   void EndTrack(const Track& t, std::vector<TrackSummary>* finished) const;
   Box PredictedBox(const Track& t) const;
+  // Ends the confirmed tracks that overlapped an older one (duplicate_overlap)
+  // for duplicate_s up to time_s.
+  void EndDuplicates(double time_s, std::vector<TrackSummary>* finished);
 
   TrackingOptions options_;
   double gsd_m_per_px_;
@@ -184,6 +206,8 @@ class Tracker {
   // Per-frame buffers.
   std::vector<double> weights_;
   std::vector<char> allowed_;
+  std::vector<Box> boxes_;
+  std::vector<char> ended_;
 };
 
 }  // namespace aerostack

@@ -4,17 +4,16 @@
 
 #include <cmath>
 #include <map>
+#include <opencv2/core.hpp>
 #include <random>
 #include <set>
-
-#include <opencv2/core.hpp>
 
 #include "aerostack/util/error.h"
 
 namespace aerostack {
 namespace {
 
-constexpr double kGsd = 0.3;   // m/px
+constexpr double kGsd = 0.3;  // m/px
 constexpr double kFps = 25.0;
 constexpr double kSpeedTolKmh = 1.5;
 constexpr double kPi = 3.14159265358979323846;
@@ -23,15 +22,15 @@ constexpr double kPi = 3.14159265358979323846;
 // camera that translates, wobbles and yaws; image = R(yaw) (world - c(t)).
 // Detections are the vehicles' 12 x 6 px boxes with centre noise.
 struct Vehicle {
-  cv::Point2d start;  // world px at t = 0
+  cv::Point2d start;     // world px at t = 0
   cv::Point2d velocity;  // world px/s
   double speed_kmh() const { return std::hypot(velocity.x, velocity.y) * kGsd * 3.6; }
 };
 
 struct Scene {
   std::vector<Vehicle> vehicles;
-  double camera_speed_px_s = 60;   // along +x
-  double wobble_px = 0;            // sinusoidal camera jitter amplitude
+  double camera_speed_px_s = 60;  // along +x
+  double wobble_px = 0;           // sinusoidal camera jitter amplitude
   double yaw_rate_rad_s = 0;
   double noise_px = 0.3;
 
@@ -60,9 +59,10 @@ struct Observed {
 // skipping vehicle k on the frames in hidden[k]. Returns every output
 // detection with the vehicle it came from.
 std::vector<Observed> RunTracker(const Scene& scene, const std::vector<int>& frames,
-                          const TrackingOptions& options,
-                          const std::map<int, std::set<int>>& hidden,
-                          std::vector<TrackSummary>* finished, std::set<int> unregistered = {}) {
+                                 const TrackingOptions& options,
+                                 const std::map<int, std::set<int>>& hidden,
+                                 std::vector<TrackSummary>* finished,
+                                 std::set<int> unregistered = {}) {
   Tracker tracker(options, kGsd, kFps);
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0, scene.noise_px);
@@ -98,8 +98,8 @@ std::vector<Observed> RunTracker(const Scene& scene, const std::vector<int>& fra
 Scene TwoLanes(int per_lane) {
   Scene s;
   for (int i = 0; i < per_lane; ++i) {
-    s.vehicles.push_back({{100.0 + 60 * i, 200}, {46.3, 0}});     // 50 km/h east
-    s.vehicles.push_back({{700.0 - 60 * i, 222}, {-37.0, 0}});    // 40 km/h west
+    s.vehicles.push_back({{100.0 + 60 * i, 200}, {46.3, 0}});   // 50 km/h east
+    s.vehicles.push_back({{700.0 - 60 * i, 222}, {-37.0, 0}});  // 40 km/h west
   }
   return s;
 }
@@ -246,7 +246,8 @@ TEST(Tracker, SortBaselineNeedsASteadyCamera) {
   std::vector<TrackSummary> finished;
   Scene steady = TwoLanes(2);
   steady.camera_speed_px_s = 0;
-  ExpectOneIdPerVehicle(RunTracker(steady, Frames(100), sort, {}, &finished), steady.vehicles.size());
+  ExpectOneIdPerVehicle(RunTracker(steady, Frames(100), sort, {}, &finished),
+                        steady.vehicles.size());
 
   Scene wobbly = TwoLanes(2);
   wobbly.wobble_px = 10;
@@ -257,9 +258,58 @@ TEST(Tracker, SortBaselineNeedsASteadyCamera) {
     return ids.size();
   };
   const size_t sort_ids = count_ids(RunTracker(wobbly, Frames(100), sort, {}, &finished));
-  const std::vector<Observed> ours = RunTracker(wobbly, Frames(100), TrackingOptions{}, {}, &finished);
+  const std::vector<Observed> ours =
+      RunTracker(wobbly, Frames(100), TrackingOptions{}, {}, &finished);
   ExpectOneIdPerVehicle(ours, wobbly.vehicles.size());
   EXPECT_GT(sort_ids, wobbly.vehicles.size());
+}
+
+// Ids carried per frame by two boxes that move together east at 15 m/s
+// (static camera): the first box at y 100, the second offset by `offset`.
+std::vector<std::pair<int, int>> PairIds(const TrackingOptions& options, cv::Point2d offset,
+                                         int frames) {
+  Tracker tracker(options, kGsd, kFps);
+  std::vector<TrackSummary> finished;
+  std::vector<std::pair<int, int>> ids;
+  for (int f = 0; f < frames; ++f) {
+    std::vector<Detection> dets(2);
+    dets[0].box = {100.0 + 2 * f, 100, 12, 6};
+    dets[1].box = {100.0 + 2 * f + offset.x, 100 + offset.y, 12, 6};
+    tracker.Update({f, f / kFps, f > 0, Homography::eye()}, &dets, &finished);
+    ids.emplace_back(dets[0].id, dets[1].id);
+  }
+  return ids;
+}
+
+// A second box on one vehicle's front (half a box ahead along the motion,
+// born with the first, so birth_overlap cannot stop it) ends as a duplicate
+// after duplicate_s and starts no new track; without the rule both keep
+// their ids. Two vehicles side by side whose boxes overlap as much keep
+// theirs.
+TEST(Tracker, EndsASecondTrackOnOneVehicleButNotOnItsNeighbour) {
+  TrackingOptions options;
+  const int frames = 40;
+  const int settled =
+      options.confirm_hits + static_cast<int>(std::ceil(options.duplicate_s * kFps)) + 1;
+  const auto front = PairIds(options, {6, 0}, frames);
+  for (int f = settled; f < frames; ++f) {
+    EXPECT_GE(front[f].first, 0) << "frame " << f;
+    EXPECT_EQ(front[f].second, -1) << "frame " << f;
+  }
+  EXPECT_EQ(front[settled].first, front[frames - 1].first);
+  TrackingOptions off = options;
+  off.duplicate_overlap = 1;
+  const auto kept = PairIds(off, {6, 0}, frames);
+  EXPECT_GE(kept[frames - 1].first, 0);
+  EXPECT_GE(kept[frames - 1].second, 0);
+  EXPECT_NE(kept[frames - 1].first, kept[frames - 1].second);
+  // Side by side: 4 px apart across the motion, the boxes' overlap covers
+  // 2/6 of each (above duplicate_overlap), but 4 px > 0.5 x 6 px.
+  const auto beside = PairIds(options, {0, 4}, frames);
+  EXPECT_EQ(beside[settled], beside[frames - 1]);
+  EXPECT_GE(beside[frames - 1].first, 0);
+  EXPECT_GE(beside[frames - 1].second, 0);
+  EXPECT_NE(beside[frames - 1].first, beside[frames - 1].second);
 }
 
 // Vehicles pass through the view for a long flight: finished tracks leave
