@@ -23,7 +23,8 @@ std::string_view ToString(ClosingShape shape) {
 }
 
 bool FromString(std::string_view text, ClosingShape* shape) {
-  return EnumFromString(text, {ClosingShape::kCross, ClosingShape::kRect, ClosingShape::kEllipse}, shape);
+  return EnumFromString(text, {ClosingShape::kCross, ClosingShape::kRect, ClosingShape::kEllipse},
+                        shape);
 }
 
 void SegmentationOptions::DescribeFields(OptionSet* set) {
@@ -31,6 +32,10 @@ void SegmentationOptions::DescribeFields(OptionSet* set) {
   set->Add("foreground_quantile", &foreground_quantile,
            "fraction q of a patch's valid pixels taken as foreground (top q of magnitudes)",
            Range{0.001, 0.999});
+  set->Add("quantile_reference_gsd_m", &quantile_reference_gsd_m,
+           "GSD at which foreground_quantile holds; at a finer GSD q shrinks in proportion, m/px "
+           "(0 = q fixed)",
+           Range{0.0, 10.0});
   set->AddEnum("closing_shape", &closing_shape, "structuring element of the closing",
                {ClosingShape::kCross, ClosingShape::kRect, ClosingShape::kEllipse});
   set->Add("closing_length_px", &closing_length_px,
@@ -71,6 +76,10 @@ void SegmentationOptions::Check() const {
 }
 
 namespace {
+
+// Smallest foreground fraction after scaling with the GSD, the same as
+// foreground_quantile's.
+constexpr double kMinQuantile = 0.001;
 
 // Per-thread buffers, so Detect stays const and allocation-free once warm.
 struct Workspace {
@@ -117,7 +126,12 @@ void Threshold(const SegmentationOptions& o, const SearchPatch& patch, Workspace
     return;
   }
   const size_t n = ws->values.size();
-  const double rank = std::ceil((1.0 - o.foreground_quantile) * static_cast<double>(n) - 1e-9) - 1;
+  double q = o.foreground_quantile;
+  if (o.quantile_reference_gsd_m > 0) {
+    const double scale = o.gsd_m_per_px / o.quantile_reference_gsd_m;
+    if (scale < 1.0) q = std::max(q * scale, kMinQuantile);
+  }
+  const double rank = std::ceil((1.0 - q) * static_cast<double>(n) - 1e-9) - 1;
   const size_t k = static_cast<size_t>(std::clamp(rank, 0.0, static_cast<double>(n - 1)));
   std::nth_element(ws->values.begin(), ws->values.begin() + static_cast<std::ptrdiff_t>(k),
                    ws->values.end());
@@ -159,9 +173,8 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
   const int closing_length =
       options.closing_length_px > 0 ? options.closing_length_px : options.closing_size_px;
   if (options.closing_size_px > 1 || closing_length > 1) {
-    const cv::Mat element =
-        cv::getStructuringElement(MorphShape(options.closing_shape),
-                                  cv::Size(options.closing_size_px, closing_length));
+    const cv::Mat element = cv::getStructuringElement(
+        MorphShape(options.closing_shape), cv::Size(options.closing_size_px, closing_length));
     cv::morphologyEx(ws.foreground, ws.closed, cv::MORPH_CLOSE, element);
     if (!ws.mask.empty()) cv::bitwise_and(ws.closed, ws.mask, ws.closed);
   } else {
@@ -189,8 +202,7 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
     const int w = s[cv::CC_STAT_WIDTH], h = s[cv::CC_STAT_HEIGHT], area = s[cv::CC_STAT_AREA];
     const int short_side = std::min(w, h), long_side = std::max(w, h);
     if (area < min_area_px || short_side < min_short_px || long_side < min_long_px ||
-        long_side > max_long_px ||
-        (max_aspect > 0 && long_side > max_aspect * short_side)) {
+        long_side > max_long_px || (max_aspect > 0 && long_side > max_aspect * short_side)) {
       continue;
     }
     Blob blob;

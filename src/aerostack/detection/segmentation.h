@@ -5,6 +5,7 @@
 // that passes the filter is one detection (its axis-aligned box in the
 // upright patch, i.e. aligned with the motion direction).
 //
+//   q = foreground_quantile * min(1, gsd / quantile_reference_gsd_m);
 //   T = magnitude at quantile (1 - q) of the patch's valid pixels
 //       (rank ceil((1 - q) * n) - 1 of n, ascending, via std::nth_element);
 //   foreground = M > T  (ties at T, and T = 0 with ties at zero, go to the
@@ -38,6 +39,17 @@ struct SegmentationOptions {
   // Fraction q of a patch's valid pixels taken as foreground [PAPER: 0.15,
   // "15 % of the pixels inside a motion ROI belong to moving objects"].
   double foreground_quantile = 0.15;
+  // The GSD at which foreground_quantile holds, m/px: at a finer GSD g the
+  // fraction is q * g / quantile_reference_gsd_m (0 = q at every GSD)
+  // [PAPER: q = 0.15 at ~0.3 m/px]. A vehicle's outline, where the
+  // magnitude is high, grows with its perimeter (1/g) and the patch with its
+  // area (1/g^2), so the share of outline pixels falls with g; a fixed 15 %
+  // at 0.2 m/px also takes shadow, road texture and the gaps to neighbouring
+  // cars, and the closing joins them into boxes that hold several vehicles.
+  // UAVDT M0703 / M1303 with median stacking: f 0.818 / 0.708 against 0.751
+  // / 0.614. Coarser than the reference q stays: no real footage there to
+  // measure it on (docs/measurements.md, real footage).
+  double quantile_reference_gsd_m = 0.3;
   // Closing structuring element: shape and size in px (odd; 1 = no closing)
   // [GUESS: METHOD.md proposes a 3x3 cross or a 5x5 ellipse]. A 7x7 square
   // joins the front and rear halves of a car (its roof has no gradient) that

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "aerostack/util/error.h"
@@ -54,49 +55,57 @@ cv::Mat ReferenceMask(const cv::Mat& valid, int r) {
 TEST(Segmentation, QuantileThresholdMatchesSortedOracle) {
   for (GradientOperator op :
        {GradientOperator::kSobel, GradientOperator::kLbp, GradientOperator::kClbp}) {
-    for (const double q : {0.15, 0.05, 0.4}) {
-      SegmentationOptions o;
-      o.gradient.op = op;
-      o.foreground_quantile = q;
-      SearchPatch patch = PatchFrom(SmoothTexture({37, 53}, 3, 120, 25));
-      // Invalid wedge in one corner, filled with 127 as ROI extraction does.
-      patch.valid = cv::Mat(patch.image.size(), CV_8UC1, cv::Scalar(255));
-      for (int y = 0; y < patch.image.rows; ++y) {
-        for (int x = 0; x < patch.image.cols; ++x) {
-          if (x + 2 * y < 30) {
-            patch.valid.at<uint8_t>(y, x) = 0;
-            patch.image.at<uint8_t>(y, x) = 127;
+    for (const double q_option : {0.15, 0.05, 0.4}) {
+      // The fraction holds at the reference GSD and coarser, and shrinks
+      // with a finer GSD; reference 0 keeps it fixed.
+      for (const auto& [gsd, reference] : std::vector<std::pair<double, double>>{
+               {0.3, 0.3}, {0.2, 0.3}, {0.45, 0.3}, {0.2, 0.0}}) {
+        SegmentationOptions o;
+        o.gradient.op = op;
+        o.foreground_quantile = q_option;
+        o.gsd_m_per_px = gsd;
+        o.quantile_reference_gsd_m = reference;
+        const double q = reference > 0 ? q_option * std::min(1.0, gsd / reference) : q_option;
+        SearchPatch patch = PatchFrom(SmoothTexture({37, 53}, 3, 120, 25));
+        // Invalid wedge in one corner, filled with 127 as ROI extraction does.
+        patch.valid = cv::Mat(patch.image.size(), CV_8UC1, cv::Scalar(255));
+        for (int y = 0; y < patch.image.rows; ++y) {
+          for (int x = 0; x < patch.image.cols; ++x) {
+            if (x + 2 * y < 30) {
+              patch.valid.at<uint8_t>(y, x) = 0;
+              patch.image.at<uint8_t>(y, x) = 127;
+            }
           }
         }
-      }
-      cv::Mat magnitude;
-      ComputeGradientMagnitude(o.gradient, patch.image, &magnitude);
-      const cv::Mat mask = ReferenceMask(patch.valid, o.gradient.SupportRadius());
-      std::vector<float> values;
-      for (int y = 0; y < mask.rows; ++y)
-        for (int x = 0; x < mask.cols; ++x)
-          if (mask.at<uint8_t>(y, x)) values.push_back(magnitude.at<float>(y, x));
-      std::sort(values.begin(), values.end());
-      const size_t n = values.size();
-      const size_t k = static_cast<size_t>(std::ceil((1 - q) * n - 1e-9)) - 1;
-      const float threshold = values[k];
-      cv::Mat foreground;
-      SegmentForeground(o, patch, &foreground);
-      int expected_count = 0, mismatches = 0;
-      for (int y = 0; y < mask.rows; ++y) {
-        for (int x = 0; x < mask.cols; ++x) {
-          const bool expected = mask.at<uint8_t>(y, x) && magnitude.at<float>(y, x) > threshold;
-          expected_count += expected;
-          mismatches += expected != (foreground.at<uint8_t>(y, x) == 255);
+        cv::Mat magnitude;
+        ComputeGradientMagnitude(o.gradient, patch.image, &magnitude);
+        const cv::Mat mask = ReferenceMask(patch.valid, o.gradient.SupportRadius());
+        std::vector<float> values;
+        for (int y = 0; y < mask.rows; ++y)
+          for (int x = 0; x < mask.cols; ++x)
+            if (mask.at<uint8_t>(y, x)) values.push_back(magnitude.at<float>(y, x));
+        std::sort(values.begin(), values.end());
+        const size_t n = values.size();
+        const size_t k = static_cast<size_t>(std::ceil((1 - q) * n - 1e-9)) - 1;
+        const float threshold = values[k];
+        cv::Mat foreground;
+        SegmentForeground(o, patch, &foreground);
+        int expected_count = 0, mismatches = 0;
+        for (int y = 0; y < mask.rows; ++y) {
+          for (int x = 0; x < mask.cols; ++x) {
+            const bool expected = mask.at<uint8_t>(y, x) && magnitude.at<float>(y, x) > threshold;
+            expected_count += expected;
+            mismatches += expected != (foreground.at<uint8_t>(y, x) == 255);
+          }
         }
-      }
-      EXPECT_EQ(mismatches, 0) << ToString(op) << " q=" << q;
-      // Never more than q of the usable pixels.
-      EXPECT_LE(expected_count, static_cast<int>(std::floor(q * n + 1e-9)));
-      if (op == GradientOperator::kSobel) {
-        // Sobel magnitudes of a smooth texture are (almost) all distinct, so
-        // the count is (nearly) exactly n - ceil((1 - q) n).
-        EXPECT_GE(expected_count, static_cast<int>(n - k - 1) - 3);
+        EXPECT_EQ(mismatches, 0) << ToString(op) << " q=" << q << " gsd " << gsd;
+        // Never more than q of the usable pixels.
+        EXPECT_LE(expected_count, static_cast<int>(std::floor(q * n + 1e-9)));
+        if (op == GradientOperator::kSobel) {
+          // Sobel magnitudes of a smooth texture are (almost) all distinct, so
+          // the count is (nearly) exactly n - ceil((1 - q) n).
+          EXPECT_GE(expected_count, static_cast<int>(n - k - 1) - 3);
+        }
       }
     }
   }
