@@ -18,6 +18,11 @@ double IoU(const Box& a, const Box& b) {
   return inter / (a.area() + b.area() - inter);
 }
 
+double IntersectionOverSmaller(const Box& a, const Box& b) {
+  const double smaller = std::min(a.area(), b.area());
+  return smaller > 0 ? IntersectionArea(a, b) / smaller : 0.0;
+}
+
 Box BoundingBox(const std::vector<cv::Point2d>& points) {
   if (points.empty()) return {};
   double x0 = std::numeric_limits<double>::infinity(), y0 = x0;

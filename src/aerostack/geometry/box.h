@@ -25,6 +25,9 @@ struct Box {
 double IntersectionArea(const Box& a, const Box& b);
 // Intersection over union; 0 when either box is empty.
 double IoU(const Box& a, const Box& b);
+// Intersection over the smaller box's area (1 when one box holds the other);
+// 0 when either box is empty.
+double IntersectionOverSmaller(const Box& a, const Box& b);
 // Smallest axis-aligned box holding all points (empty box for no points).
 Box BoundingBox(const std::vector<cv::Point2d>& points);
 Box Intersect(const Box& a, const Box& b);

@@ -20,6 +20,15 @@ TEST(Box, IoUOfKnownOverlaps) {
   EXPECT_EQ(IoU(a, {0, 0, 0, 5}), 0.0);
 }
 
+TEST(Box, IntersectionOverSmallerOfKnownOverlaps) {
+  const Box a{0, 0, 10, 10};
+  EXPECT_NEAR(IntersectionOverSmaller(a, {2, 2, 4, 4}), 1.0, kTol);  // inside
+  EXPECT_NEAR(IntersectionOverSmaller({2, 2, 4, 4}, a), 1.0, kTol);
+  EXPECT_NEAR(IntersectionOverSmaller(a, {5, 0, 10, 20}), 50.0 / 100.0, kTol);
+  EXPECT_NEAR(IntersectionOverSmaller(a, {10, 0, 10, 10}), 0.0, kTol);  // touching edges
+  EXPECT_EQ(IntersectionOverSmaller(a, {0, 0, 0, 5}), 0.0);
+}
+
 TEST(OrientedBox, CornersHullAndContainment) {
   OrientedBox ob{{50, 50}, 20, 10, M_PI / 2};  // long axis along +y
   const Box hull = ob.Hull();

@@ -154,11 +154,7 @@ void Tracker::EndDuplicates(double time_s, std::vector<TrackSummary>* finished) 
     for (size_t i = 0; i < n && t.id >= 0 && !shadowed; ++i) {
       const Track& older = tracks_[i];
       if (older.id < 0 || older.id >= t.id) continue;
-      const double smaller = std::min(boxes_[i].area(), boxes_[j].area());
-      if (smaller <= 0 ||
-          IntersectionArea(boxes_[i], boxes_[j]) / smaller < options_.duplicate_overlap) {
-        continue;
-      }
+      if (IntersectionOverSmaller(boxes_[i], boxes_[j]) < options_.duplicate_overlap) continue;
       // Boxes on one vehicle lie along its motion (front and rear) or on
       // each other; neighbours in two lanes lie side by side.
       const cv::Point2d v = older.filter.velocity();
@@ -337,9 +333,7 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     bool covered = false;
     for (size_t i = 0; i < existing && !covered && !sort && options_.birth_overlap < 1; ++i) {
       if (tracks_[i].id < 0) continue;
-      const Box b = PredictedBox(tracks_[i]);
-      const double smaller = std::min(b.area(), d.box.area());
-      covered = smaller > 0 && IntersectionArea(b, d.box) / smaller >= options_.birth_overlap;
+      covered = IntersectionOverSmaller(PredictedBox(tracks_[i]), d.box) >= options_.birth_overlap;
     }
     if (covered) continue;
     Track t{
