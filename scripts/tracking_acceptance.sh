@@ -32,11 +32,11 @@ detect() {  # clip_dir input [flags...]
     --write-homographies "$d/est_h.txt" "$@" > "$d/detect.txt" 2>&1
 }
 
-score() {  # clip_dir gt true_h gsd fps
-  local d=$1 gt=$2 true_h=$3 gsd=$4 fps=$5
+score() {  # clip_dir gt true_h gsd fps image_size
+  local d=$1 gt=$2 true_h=$3 gsd=$4 fps=$5 size=$6
   for t in aerostack sort; do
     "$B" track --det "$d/det.jsonl" --homographies "$d/est_h.txt" --tracker "$t" \
-      --gsd "$gsd" --fps "$fps" --tracks-only --out "$d/$t.csv" --tracks "$d/${t}_tracks.csv" "${TRACK_EXTRA[@]}" \
+      --gsd "$gsd" --fps "$fps" --image-size "$size" --tracks-only --out "$d/$t.csv" --tracks "$d/${t}_tracks.csv" "${TRACK_EXTRA[@]}" \
       > "$d/track_$t.txt"
     local speed=()
     [ -n "$true_h" ] && speed=(--tracks "$d/${t}_tracks.csv" --homographies "$true_h" --gsd "$gsd" --fps "$fps")
@@ -66,7 +66,7 @@ for preset in urban overtake; do
         --out "$d/sim" --no-progress > "$d/simulate.txt"
       detect "$d" "$d/sim/frames"
     fi
-    score "$d" "$d/sim/gt_moving.txt" "$d/sim/homographies.txt" 0.3 25
+    score "$d" "$d/sim/gt_moving.txt" "$d/sim/homographies.txt" 0.3 25 1280x720
   done
 done
 [ "$REAL" = 1 ] || exit 0
@@ -75,5 +75,7 @@ for clip in M0703 M1303; do
   d="$OUT/$clip"
   mkdir -p "$d"
   [ "$STAGE" = all ] && detect "$d" "$DATA/$clip/video.mp4" --gsd 0.06 --fps 30
-  score "$d" "$DATA/$clip/gt_moving.txt" "" 0.06 30
+  size=$(ffprobe -v error -select_streams v:0 -show_entries stream=width,height -of csv=s=x:p=0 \
+    "$DATA/$clip/video.mp4")
+  score "$d" "$DATA/$clip/gt_moving.txt" "" 0.06 30 "$size"
 done

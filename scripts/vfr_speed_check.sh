@@ -18,8 +18,13 @@
 # the tracker measures (the scene's slow zoom puts the simulator's metric
 # speeds a few per cent off both). Prints each track's relative error and per
 # run the mean and median signed error (bias) and absolute error, and for the
-# vehicles with one long track in each run the difference of their errors;
-# OUTDIR/summary.json holds the same. About 20 s per clip on 2 cores.
+# vehicles with one long track in each run the difference of their errors.
+# The same is done with the detector replaced by the ground truth's boxes
+# ("oracle": the moving vehicles' boxes at each run's frames, tracked by
+# `aerostack track` with the run's own estimated homographies and frame
+# times), which isolates the time base and the tracker's speed from the
+# detector's errors. OUTDIR/summary.json holds the same. About 25 s per clip
+# on 2 cores.
 #
 # Environment: AEROSTACK (binary, default build/bin/aerostack), CLIPS
 # (default "calm:1 calm:2 calm:3 urban:1"), FRAMES (200), SIZE (960x540), GT_STEP_S
@@ -70,9 +75,11 @@ for clip in $clips; do
     -c:v libx264 -crf 12 -bf 0 -pix_fmt yuv420p "$dir/vfr.mkv"
   echo "== $name: detect on the $frames frames and on the $k frames of vfr.mkv" >&2
   "$aerostack" detect "$dir/sim" --gsd $gsd --fps $fps --method detector \
-    --json "$dir/full.jsonl" --tracks "$dir/full_tracks.csv" > "$dir/full_detect.txt" 2>&1
+    --json "$dir/full.jsonl" --tracks "$dir/full_tracks.csv" \
+    --write-homographies "$dir/full_h.txt" > "$dir/full_detect.txt" 2>&1
   "$aerostack" detect "$dir/vfr.mkv" --gsd $gsd --fps $fps --method detector \
-    --json "$dir/vfr.jsonl" --tracks "$dir/vfr_tracks.csv" > "$dir/vfr_detect.txt" 2>&1
+    --json "$dir/vfr.jsonl" --tracks "$dir/vfr_tracks.csv" \
+    --write-homographies "$dir/vfr_h.txt" > "$dir/vfr_detect.txt" 2>&1
   grep -i "irregular\|gap" "$dir/vfr_detect.txt" >&2 || true
   common=(--gt "$dir/sim/gt_moving.txt" --homographies "$dir/sim/homographies.txt"
     --gsd "$gsd" --fps "$fps" --min-track-s "$min_track_s" --gt-step-s "$gt_step_s"
@@ -81,6 +88,51 @@ for clip in $clips; do
     --json "$dir/full_eval.json" > "$dir/full_eval.txt"
   "$aerostack" eval "${common[@]}" --det "$dir/vfr.jsonl" --tracks "$dir/vfr_tracks.csv" \
     --frames-by-time --json "$dir/vfr_eval.json" > "$dir/vfr_eval.txt"
+  for run in full vfr; do
+    # Ground-truth boxes at the run's frames and times, tracked, then the
+    # tracked boxes back into JSON Lines (eval --frames-by-time needs t_s).
+    python3 - "$dir/sim/gt_moving.txt" "$dir/$run.jsonl" $fps "$dir/oracle_$run.jsonl" << 'PY'
+import json, sys
+gt_path, run_path, fps, out_path = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4]
+boxes = {}
+for l in open(gt_path):
+    f, _, x, y, w, h, consider = l.strip().split(",")[:7]
+    if int(consider) == 1:
+        boxes.setdefault(int(f), []).append({"x": float(x), "y": float(y), "w": float(w),
+                                             "h": float(h), "score": 1.0, "method": "oracle",
+                                             "source": "roi"})
+with open(out_path, "w") as o:
+    for l in open(run_path):
+        r = json.loads(l)
+        o.write(json.dumps({"frame": r["frame"], "t_s": r["t_s"],
+                            "detections": boxes.get(round(r["t_s"] * fps), [])}) + "\n")
+PY
+    "$aerostack" track --det "$dir/oracle_$run.jsonl" --homographies "$dir/${run}_h.txt" \
+      --gsd $gsd --fps $fps --image-size "$size" --out "$dir/oracle_${run}_tracked.csv" \
+      --tracks "$dir/oracle_${run}_tracks.csv" > /dev/null
+    python3 - "$dir/oracle_${run}_tracked.csv" "$dir/oracle_$run.jsonl" \
+      "$dir/oracle_${run}_ids.jsonl" << 'PY'
+import json, sys
+csv_path, jsonl_path, out_path = sys.argv[1:4]
+rows = {}
+for l in open(csv_path):
+    p = l.strip().split(",")
+    rows.setdefault(int(p[0]), []).append({"id": int(p[1]), "x": float(p[2]), "y": float(p[3]),
+                                           "w": float(p[4]), "h": float(p[5]),
+                                           "score": float(p[6]), "method": "oracle",
+                                           "source": "roi"})
+with open(out_path, "w") as o:
+    for l in open(jsonl_path):
+        r = json.loads(l)
+        o.write(json.dumps({"frame": r["frame"], "t_s": r["t_s"],
+                            "detections": rows.get(r["frame"], [])}) + "\n")
+PY
+    by_time=()
+    [[ $run == vfr ]] && by_time=(--frames-by-time)
+    "$aerostack" eval "${common[@]}" --det "$dir/oracle_${run}_ids.jsonl" \
+      --tracks "$dir/oracle_${run}_tracks.csv" "${by_time[@]}" \
+      --json "$dir/oracle_${run}_eval.json" > "$dir/oracle_${run}_eval.txt"
+  done
 done
 
 python3 - "$out" "$fps" "${names[@]}" << 'EOF'
@@ -88,7 +140,8 @@ import json, math, sys
 
 out, fps, names = sys.argv[1], float(sys.argv[2]), sys.argv[3:]
 summary = {"clips": {}, "pooled": {}}
-pooled = {"full": [], "vfr": [], "paired": []}
+runs = ("full", "vfr", "oracle_full", "oracle_vfr")
+pooled = {run: [] for run in runs + ("paired", "oracle_paired")}
 
 def median(v):
     v = sorted(v)
@@ -105,7 +158,7 @@ def stats(errors):
             "max_abs_relative": max((abs(e) for e in errors), default=0.0)}
 
 def line(label, s):
-    return (f"{label:<12} {s['tracks']:3d} tracks  bias {100 * s['mean_relative']:+5.1f} %  "
+    return (f"{label:<17} {s['tracks']:3d} tracks  bias {100 * s['mean_relative']:+5.1f} %  "
             f"mean |err| {100 * s['mean_abs_relative']:4.1f} %  max |err| "
             f"{100 * s['max_abs_relative']:4.1f} %  median {100 * s['median_relative']:+5.1f} %  "
             f"median |err| {100 * s['median_abs_relative']:4.1f} %")
@@ -118,35 +171,37 @@ for name in names:
             sys.exit(f"error: {name}/vfr.jsonl frame {k}: t_s {t}, expected {(3 * k // 2) / fps}")
     clip = {}
     print(f"{name}: track (gt vehicle)  duration s  speed km/h  gt km/h  relative error")
-    for run in ("full", "vfr"):
+    for run in runs:
         ts = json.load(open(f"{out}/{name}/{run}_eval.json"))["track_speed"]
         errors = []
         for r in sorted(ts["rows"], key=lambda r: (r["gt_id"], r["track_id"])):
             errors.append(r["relative_error"])
-            print(f"  {run:<4} {r['track_id']:3d} ({r['gt_id']:3d})  {r['duration_s']:9.2f}  "
+            print(f"  {run:<11} {r['track_id']:3d} ({r['gt_id']:3d})  {r['duration_s']:9.2f}  "
                   f"{r['speed_kmh']:10.2f}  {r['gt_speed_kmh']:7.2f}  "
                   f"{100 * r['relative_error']:+6.1f} %")
         clip[run] = stats(errors)
         clip[run]["rows"] = ts["rows"]
         pooled[run] += errors
-    for run in ("full", "vfr"):
+    for run in runs:
         print("  " + line(run, clip[run]))
     # Vehicles with one long track in each run: the VFR run's error minus the
     # full-rate run's, free of what the two runs share.
-    by_gt = {run: {} for run in ("full", "vfr")}
-    for run in by_gt:
-        for r in clip[run]["rows"]:
-            by_gt[run].setdefault(r["gt_id"], []).append(r["relative_error"])
-    diffs = [v[0] - by_gt["full"][g][0] for g, v in by_gt["vfr"].items()
-             if len(v) == 1 and len(by_gt["full"].get(g, [])) == 1]
-    clip["paired_vfr_minus_full"] = stats(diffs)
-    pooled["paired"] += diffs
-    print("  " + line("vfr - full", clip["paired_vfr_minus_full"]) + "  (same vehicles)")
+    for prefix, label in (("", "paired"), ("oracle_", "oracle_paired")):
+        by_gt = {run: {} for run in ("full", "vfr")}
+        for run in by_gt:
+            for r in clip[prefix + run]["rows"]:
+                by_gt[run].setdefault(r["gt_id"], []).append(r["relative_error"])
+        diffs = [v[0] - by_gt["full"][g][0] for g, v in by_gt["vfr"].items()
+                 if len(v) == 1 and len(by_gt["full"].get(g, [])) == 1]
+        clip[label] = stats(diffs)
+        pooled[label] += diffs
+        print("  " + line(prefix + "vfr - full", clip[label]) + "  (same vehicles)")
     summary["clips"][name] = clip
 print("all clips:")
-for run in ("full", "vfr", "paired"):
+labels = {"paired": "vfr - full", "oracle_paired": "oracle_vfr - full"}
+for run in runs + ("paired", "oracle_paired"):
     summary["pooled"][run] = stats(pooled[run])
-    print("  " + line("vfr - full" if run == "paired" else run, summary["pooled"][run]))
+    print("  " + line(labels.get(run, run), summary["pooled"][run]))
 with open(f"{out}/summary.json", "w") as f:
     json.dump(summary, f, indent=1)
 EOF

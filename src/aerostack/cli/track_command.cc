@@ -6,8 +6,10 @@
 // times are the JSON Lines' `t_s` when every line has one (speeds then
 // follow the video's timestamps, and a frame missing from the file, e.g.
 // one that did not decode, is a time gap as in `detect`); otherwise every
-// frame from 0 to the last is stepped, at frame / --fps. Writes the MOT CSV
-// with track ids, and with --tracks the finished tracks.
+// frame from 0 to the last is stepped, at frame / --fps. --image-size names
+// the frames' size, so that boxes cut by the border stay out of the track
+// speeds as in `detect`. Writes the MOT CSV with track ids, and with --tracks
+// the finished tracks.
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -18,6 +20,7 @@
 #include "aerostack/cli/pipeline_flags.h"
 #include "aerostack/evaluation/detection_files.h"
 #include "aerostack/io/homography_io.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/tracking/track_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/timer.h"
@@ -26,7 +29,7 @@ namespace aerostack::cli {
 namespace {
 
 struct TrackFlags {
-  std::string det, homographies, out, tracks;
+  std::string det, homographies, out, tracks, image_size;
   bool tracks_only = false, one_based = false;
   PipelineFlags pipeline;
 };
@@ -39,6 +42,9 @@ CommandRun SetUp(CLI::App* sub) {
       ->required();
   sub->add_option("--out", f->out, "tracked detections as MOT CSV")->required();
   sub->add_option("--tracks", f->tracks, "finished tracks as CSV (see detect --tracks)");
+  sub->add_option("--image-size", f->image_size,
+                  "WIDTHxHEIGHT of the detections' frames: boxes at their border are left out of "
+                  "track speeds (default: unknown, every box counts)");
   sub->add_flag("--tracks-only", f->tracks_only, "write only detections with a track id");
   sub->add_flag("--one-based", f->one_based, "the detections use 1-based frames; so does --out");
   AddPipelineFlags(sub, &f->pipeline);
@@ -47,6 +53,11 @@ CommandRun SetUp(CLI::App* sub) {
     ApplyPipelineFlags(f->pipeline, &options);
     const TrackingOptions& tracking = options.pipeline.tracking;
     if (tracking.tracker == TrackerKind::kOff) throw Error("--tracker off: nothing to do");
+    cv::Size image_size;
+    if (!f->image_size.empty() &&
+        !ParseFrameSize(f->image_size, &image_size.width, &image_size.height)) {
+      throw Error("--image-size " + f->image_size + ": expected WIDTHxHEIGHT, e.g. 1280x720");
+    }
     std::vector<FrameDetections> frames = ReadDetectionsFile(f->det, f->one_based);
     const std::map<int, Homography> H = ReadHomographies(f->homographies);
     const double fps = options.pipeline.pipeline.fps;
@@ -58,11 +69,12 @@ CommandRun SetUp(CLI::App* sub) {
     long long tracks = 0;
     CpuStopwatch watch;
     const int last = frames.empty() ? -1 : frames.back().frame;
-    const bool timed = !frames.empty() && std::all_of(frames.begin(), frames.end(),
-                                                      [](const auto& fd) { return fd.time_s >= 0; });
+    const bool timed =
+        !frames.empty() &&
+        std::all_of(frames.begin(), frames.end(), [](const auto& fd) { return fd.time_s >= 0; });
     int stepped = 0;
     const auto step = [&](int frame, double time_s, std::vector<Detection>* dets) {
-      TrackerFrame tf{frame, time_s, false, Homography::eye()};
+      TrackerFrame tf{frame, time_s, false, Homography::eye(), image_size};
       if (const auto it = H.find(frame); it != H.end() && frame > 0) {
         tf.registered = IsRegistered(it->second);
         if (tf.registered) tf.H_curr_from_prev = it->second;

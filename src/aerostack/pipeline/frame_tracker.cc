@@ -18,9 +18,9 @@ void FrameTracker::Reset() {
 
 void FrameTracker::Update(FrameResult* result, std::vector<TrackSummary>* finished) {
   if (!tracker_) return;
-  tracker_->Update(
-      {result->frame, result->time_s, result->motion.registered, result->motion.H_curr_from_prev},
-      &result->detections, finished);
+  tracker_->Update({result->frame, result->time_s, result->motion.registered,
+                    result->motion.H_curr_from_prev, result->image_size},
+                   &result->detections, finished);
 }
 
 void FrameTracker::Finish(std::vector<TrackSummary>* finished) {

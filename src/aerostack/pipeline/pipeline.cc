@@ -312,6 +312,7 @@ void Pipeline::ProcessMotion(const cv::Mat& gray, FrameResult* result, double ti
   AEROSTACK_CHECK(gray.type() == CV_8UC1);
   result->frame = frame_index_++;
   result->time_s = time_s >= 0 ? time_s : result->frame / config_.pipeline.fps;
+  result->image_size = gray.size();
   const double scale = WorkingScale(config_.pipeline);
   Stopwatch watch;
   if (scale >= 1) {

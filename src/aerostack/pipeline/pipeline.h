@@ -144,6 +144,7 @@ struct FrameResult {
   // Seconds since the first frame: the frame's timestamp when the caller
   // gives one (Process), else frame / pipeline.fps.
   double time_s = 0;
+  cv::Size image_size;  // the input frame's, px (detections' coordinates)
   MotionFrame motion;
   std::vector<Detection> detections;   // final, image coordinates
   std::vector<PatchInfo> patches;      // what detection ran on

@@ -96,6 +96,10 @@ void TrackingOptions::DescribeFields(OptionSet* set) {
            "path length and mean speed sum the track's steps of at least this long, s (0 = every "
            "hit)",
            Range{0.0, 60.0});
+  set->Add("border_margin_px", &border_margin_px,
+           "a box this close to the image border is cut by it and left out of the mean speed, px "
+           "(-1 = every box counts)",
+           Range{-1.0, 1000.0});
 }
 
 void TrackingOptions::Check() const { CheckFields(*this); }
@@ -105,6 +109,29 @@ Tracker::Tracker(const TrackingOptions& options, double gsd_m_per_px, double fps
   options_.Check();
   CheckOption(gsd_m_per_px > 0, "pipeline", "gsd_m_per_px", gsd_m_per_px, "must be > 0");
   CheckOption(fps > 0, "pipeline", "fps", fps, "must be > 0");
+}
+
+void Tracker::PathMeter::Add(cv::Point2d pos, double time_s, double step_s, double gsd_m_per_px) {
+  if (first_time_s < 0) {
+    first_time_s = time_s;
+    anchor = pos;
+    anchor_time_s = time_s;
+  } else if (time_s - anchor_time_s >= step_s) {
+    length_m += std::hypot(pos.x - anchor.x, pos.y - anchor.y) * gsd_m_per_px;
+    anchor = pos;
+    anchor_time_s = time_s;
+  }
+  last = pos;
+  last_time_s = time_s;
+}
+
+void Tracker::PathMeter::Warp(const Homography& H_curr_from_prev) {
+  anchor = Apply(H_curr_from_prev, anchor);
+  last = Apply(H_curr_from_prev, last);
+}
+
+double Tracker::PathMeter::LengthM(double gsd_m_per_px) const {
+  return length_m + std::hypot(last.x - anchor.x, last.y - anchor.y) * gsd_m_per_px;
 }
 
 Box Tracker::PredictedBox(const Track& t) const {
@@ -120,10 +147,12 @@ void Tracker::EndTrack(const Track& t, std::vector<TrackSummary>* finished) cons
   s.last_frame = t.last_frame;
   s.frames = t.hits;
   s.duration_s = t.last_hit_time_s - t.first_time_s;
-  s.path_length_m = t.path_px_m + std::hypot(t.last_hit_pos.x - t.path_anchor.x,
-                                             t.last_hit_pos.y - t.path_anchor.y) *
-                                      gsd_m_per_px_;
-  s.mean_speed_kmh = s.duration_s > 0 ? s.path_length_m / s.duration_s * kMpsToKmh : 0.0;
+  const PathMeter& path = t.in_view_path.SpanS() > 0 && t.in_view_path.SpanS() >= 0.5 * s.duration_s
+                              ? t.in_view_path
+                              : t.path;
+  const double span_s = path.SpanS();
+  s.mean_speed_kmh = span_s > 0 ? path.LengthM(gsd_m_per_px_) / span_s * kMpsToKmh : 0.0;
+  s.path_length_m = s.mean_speed_kmh / kMpsToKmh * s.duration_s;
   s.max_speed_kmh = t.max_speed_kmh;
   finished->push_back(s);
 }
@@ -207,8 +236,8 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
         t.w *= scale;
         t.h *= scale;
       }
-      t.last_hit_pos = Apply(frame.H_curr_from_prev, t.last_hit_pos);
-      t.path_anchor = Apply(frame.H_curr_from_prev, t.path_anchor);
+      t.path.Warp(frame.H_curr_from_prev);
+      t.in_view_path.Warp(frame.H_curr_from_prev);
       for (cv::Point2d& p : t.trail) p = Apply(frame.H_curr_from_prev, p);
     }
     t.filter.Predict(dt);
@@ -251,6 +280,12 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     }
   }
   const double speed_scale = gsd_m_per_px_ * kMpsToKmh;  // px/s -> km/h
+  const double margin = options_.border_margin_px;
+  const auto CutByBorder = [&](const Box& b) {
+    if (margin < 0 || frame.image_size.empty()) return false;
+    return b.x <= margin || b.y <= margin || b.x + b.w >= frame.image_size.width - margin ||
+           b.y + b.h >= frame.image_size.height - margin;
+  };
   const auto apply = [&](Track& t, Detection& d, bool first) {
     const cv::Point2d z = d.box.center();
     if (!first) t.filter.Update(z);
@@ -258,15 +293,10 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     t.w = first ? d.box.w : (1 - a) * t.w + a * d.box.w;
     t.h = first ? d.box.h : (1 - a) * t.h + a * d.box.h;
     const cv::Point2d pos = t.filter.position();
-    if (first) {
-      t.path_anchor = pos;
-      t.path_anchor_time_s = frame.time_s;
-    } else if (frame.time_s - t.path_anchor_time_s >= options_.path_step_s) {
-      t.path_px_m += std::hypot(pos.x - t.path_anchor.x, pos.y - t.path_anchor.y) * gsd_m_per_px_;
-      t.path_anchor = pos;
-      t.path_anchor_time_s = frame.time_s;
+    t.path.Add(pos, frame.time_s, options_.path_step_s, gsd_m_per_px_);
+    if (!CutByBorder(d.box)) {
+      t.in_view_path.Add(pos, frame.time_s, options_.path_step_s, gsd_m_per_px_);
     }
-    t.last_hit_pos = pos;
     ++t.hits;
     t.missed_frames = 0;
     t.last_frame = frame.frame;

@@ -34,7 +34,8 @@
 // Velocities are the filter's, camera motion removed (motion over the ground
 // in current-image px); ground speed = |v| * gsd * 3.6 km/h, heading in
 // degrees clockwise from image up. A finished track's mean speed is its
-// filtered path length over the time between its first and last detection.
+// filtered path length over its time, measured on the boxes clear of the
+// image border (border_margin_px) when they cover half of the track.
 #pragma once
 
 #include <deque>
@@ -126,6 +127,14 @@ struct TrackingOptions {
   // 10 m-radius turn that long is 1 % shorter than its arc [GUESS,
   // docs/measurements.md]. 0 = every hit.
   double path_step_s = 0.5;
+  // A box within this many px of the image border is cut by it: while a
+  // vehicle enters or leaves the view its box's centre moves at about half
+  // its speed (simulated calm seed 1, ground-truth boxes: the mean speeds
+  // of the tracks that cross the border read 2.6-4.4 % low). The mean speed
+  // is measured on the boxes clear of the border when they span at least
+  // half of the track's time [GUESS: 2 px, boxes are clipped to the image
+  // and the detector's edges wander by a px or two]. -1: every box counts.
+  double border_margin_px = 2.0;
 
   void DescribeFields(OptionSet* set);
   void Check() const;
@@ -137,6 +146,7 @@ struct TrackerFrame {
   double time_s = 0;        // seconds since the first frame
   bool registered = false;  // false: camera motion unknown (ends every track)
   Homography H_curr_from_prev = Homography::eye();
+  cv::Size image_size{};  // of the detections' image, px; empty: unknown (no box is cut)
 };
 
 // A track that ended (one line of the --tracks file).
@@ -145,9 +155,12 @@ struct TrackSummary {
   int first_frame = 0, last_frame = 0;  // first and last frame with a detection
   int frames = 0;                       // frames with a detection
   double duration_s = 0;                // time between first and last detection
-  double mean_speed_kmh = 0;            // path_length_m / duration_s * 3.6
-  double max_speed_kmh = 0;             // of the filter, once confirmed
-  double path_length_m = 0;             // filtered centres path_step_s apart, over the ground
+  // Over the boxes clear of the image border (border_margin_px) when they
+  // span at least half of duration_s, else over every box: the filtered
+  // centres' path, path_step_s steps, over its time.
+  double mean_speed_kmh = 0;
+  double max_speed_kmh = 0;  // of the filter, once confirmed
+  double path_length_m = 0;  // over the ground: mean_speed_kmh / 3.6 * duration_s
 };
 
 // A confirmed track's recent centres in the current image, oldest first.
@@ -172,6 +185,19 @@ class Tracker {
   size_t live_tracks() const { return tracks_.size(); }
 
  private:
+  // A path through filtered centres in steps of at least path_step_s.
+  struct PathMeter {
+    double length_m = 0;   // up to anchor
+    cv::Point2d anchor{};  // where the last step ended, current image
+    cv::Point2d last{};    // the last centre added, current image
+    double anchor_time_s = 0;
+    double first_time_s = -1;  // -1: no centre yet
+    double last_time_s = 0;
+    void Add(cv::Point2d pos, double time_s, double step_s, double gsd_m_per_px);
+    void Warp(const Homography& H_curr_from_prev);
+    double LengthM(double gsd_m_per_px) const;
+    double SpanS() const { return first_time_s < 0 ? 0 : last_time_s - first_time_s; }
+  };
   struct Track {
     ConstantVelocityFilter filter;
     double w = 0, h = 0;  // box size, px
@@ -182,10 +208,8 @@ class Tracker {
     double shadowed_since_s = -1;  // start of the overlap with an older track, s (-1: none)
     int first_frame = 0, last_frame = 0;
     double first_time_s = 0, last_hit_time_s = 0;
-    double path_px_m = 0;        // path length up to path_anchor, m
-    cv::Point2d last_hit_pos{};  // filtered centre at the last hit, current image
-    cv::Point2d path_anchor{};   // where the path's last step ended, current image
-    double path_anchor_time_s = 0;
+    PathMeter path{};          // over every hit
+    PathMeter in_view_path{};  // over the hits whose box is clear of the border
     double max_speed_kmh = 0;
     std::deque<cv::Point2d> trail{};
   };

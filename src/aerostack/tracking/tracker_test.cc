@@ -312,6 +312,43 @@ TEST(Tracker, EndsASecondTrackOnOneVehicleButNotOnItsNeighbour) {
   EXPECT_NE(beside[frames - 1].first, beside[frames - 1].second);
 }
 
+// One car at 40 km/h drives through a 400 x 300 px view, its 20 x 8 px box
+// clipped to the image while it enters and leaves (the box's centre then
+// moves at half its speed). The finished track's mean speed, from the frames
+// of the track's first to last box.
+TrackSummary CrossingTrack(cv::Size image_size) {
+  const double speed_px_s = 40 / 3.6 / kGsd;
+  const double length = 20, width = 8;
+  Tracker tracker(TrackingOptions{}, kGsd, kFps);
+  std::vector<TrackSummary> finished;
+  for (int f = 0;; ++f) {
+    const double front = -length + speed_px_s * f / kFps;  // x of the car's front
+    const double x0 = std::max(0.0, front - length), x1 = std::min(400.0, front);
+    if (x0 >= 400) break;
+    std::vector<Detection> dets;
+    if (x1 - x0 >= 2) {
+      Detection d;
+      d.box = {x0, 146, x1 - x0, width};
+      dets.push_back(d);
+    }
+    tracker.Update({f, f / kFps, f > 0, Homography::eye(), image_size}, &dets, &finished);
+  }
+  tracker.Finish(&finished);
+  EXPECT_EQ(finished.size(), 1u);
+  return finished.empty() ? TrackSummary{} : finished[0];
+}
+
+TEST(Tracker, MeanSpeedLeavesOutTheBoxesCutByTheImageBorder) {
+  const TrackSummary known = CrossingTrack({400, 300});
+  EXPECT_NEAR(known.mean_speed_kmh, 40.0, 0.4);
+  EXPECT_NEAR(known.path_length_m, known.mean_speed_kmh / 3.6 * known.duration_s, 1e-9);
+  // Without the image's size every box counts: the entry and exit (20 px of
+  // 440 px of the centre's travel at half speed each) pull the mean down.
+  const TrackSummary unknown = CrossingTrack({});
+  EXPECT_LT(unknown.mean_speed_kmh, 39.0);
+  EXPECT_GT(unknown.mean_speed_kmh, 35.0);
+}
+
 // Vehicles pass through the view for a long flight: finished tracks leave
 // the tracker, so the live set stays as small as the traffic in view.
 TEST(Tracker, MemoryStaysBoundedOnLongFlights) {
