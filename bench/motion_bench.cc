@@ -18,7 +18,12 @@
 // drifting 1.5 px/frame with a slow rotation and zoom; 30 textured 20x10 px
 // cars drive at 0.2-2.2 px/frame (5-60 km/h at 0.3 m/px and 25 Hz).
 //
-// Usage: motion_bench [--frames 40] [--warmup 5] [--features N]
+// --clip VIDEO (or an image folder, e.g. one written by `aerostack
+// simulate`) times the same detector on that footage's first --frames frames
+// instead, one size; its homographies.txt, when it lies beside the frames,
+// gives the corner error (car recall needs the synthetic scene).
+//
+// Usage: motion_bench [--frames 40] [--warmup 5] [--features N] [--clip PATH]
 //                     [--sizes 1280x720,1920x1080] [--window 11] [--levels 3]
 //                     [--fb-subsample 4] [--threads 1,0] [--baseline 1]
 //                     [--set registration|motion.key=value ...]
@@ -28,6 +33,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
@@ -40,9 +47,11 @@
 
 #include "aerostack/io/config.h"
 #include "aerostack/io/frame_source.h"
+#include "aerostack/io/homography_io.h"
 #include "aerostack/io/text_fields.h"
 #include "aerostack/motion/motion_detector.h"
 #include "aerostack/testing/synthetic_scene.h"
+#include "aerostack/util/error.h"
 #include "aerostack/util/timer.h"
 
 namespace aerostack {
@@ -89,6 +98,35 @@ std::vector<SceneVehicle> Cars(cv::Size ground, int count) {
   return cars;
 }
 
+bool IsIdentity(const Homography& H) { return cv::norm(H, Homography::eye()) == 0; }
+
+// The first `frames` frames of a video or image folder as grey images, with
+// the exact homographies of a homographies.txt beside the frames (the
+// simulator's sidecar) when there is one, identity otherwise. Throws
+// aerostack::Error when the input does not open or holds no frame.
+std::vector<SceneFrame> LoadClip(const std::string& path, int frames) {
+  std::unique_ptr<FrameSource> source = FrameSource::Open(path);
+  std::map<int, Homography> truth;
+  for (const std::filesystem::path& dir :
+       {std::filesystem::path(path).parent_path(), std::filesystem::path(path)}) {
+    if (truth.empty() && std::filesystem::is_regular_file(dir / "homographies.txt")) {
+      truth = ReadHomographies((dir / "homographies.txt").string());
+    }
+  }
+  std::vector<SceneFrame> out;
+  cv::Mat gray;
+  while (static_cast<int>(out.size()) < frames && source->Read(&gray)) {
+    SceneFrame f;
+    f.image = gray.clone();
+    f.H_curr_from_prev = Homography::eye();
+    const int k = static_cast<int>(out.size());
+    if (const auto it = truth.find(k); it != truth.end() && k > 0) f.H_curr_from_prev = it->second;
+    out.push_back(std::move(f));
+  }
+  if (out.empty()) throw Error(path + ": no frame decoded");
+  return out;
+}
+
 double CornerError(const Homography& A, const Homography& B, cv::Size s) {
   const auto a = MappedCorners(A, s.width, s.height);
   const auto b = MappedCorners(B, s.width, s.height);
@@ -132,9 +170,10 @@ void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOption
   int unregistered = 0, vectors = 0, tracked = 0, checked = 0;
   int found[3] = {0, 0, 0}, total[3] = {0, 0, 0};
   MotionFrame out;
+  const bool has_truth = frames.size() < 2 || !IsIdentity(frames[1].H_curr_from_prev);
   for (size_t t = 0; t < frames.size(); ++t) {
     detector.Process(frames[t].image, &out);
-    if (t > 0) {
+    if (t > 0 && has_truth) {
       if (out.registered) {
         errors.push_back(
             CornerError(out.H_curr_from_prev, frames[t].H_curr_from_prev, frames[t].image.size()));
@@ -249,7 +288,7 @@ int main(int argc, char** argv) {
   RegistrationOptions reg;
   MotionOptions motion;
   std::vector<std::string> assignments;
-  std::string sizes = "1280x720,1920x1080";
+  std::string sizes = "1280x720,1920x1080", clip;
   std::string thread_list = "1,0";
   int baseline = 1;
   app.add_option("--frames", frames, "frames per run");
@@ -261,6 +300,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", thread_list, "comma-separated thread counts (0 = all cores)");
   app.add_option("--baseline", baseline, "also run the plain OpenCV baseline (0/1)");
   app.add_option("--sizes", sizes, "comma-separated WxH list");
+  app.add_option("--clip", clip,
+                 "time on this video or image folder instead of the synthetic scene (--sizes is "
+                 "then ignored)");
   app.add_option("--set", assignments, "registration|motion.key=value (after the options above)");
   CLI11_PARSE(app, argc, argv);
   const auto reg_set = BindOptions(&reg), motion_set = BindOptions(&motion);
@@ -278,6 +320,31 @@ int main(int argc, char** argv) {
       thread_list.c_str(), baseline, sizes.c_str());
   for (const std::string& a : assignments) std::printf("  --set %s\n", a.c_str());
   std::printf("machine: %d cores (cv::getNumberOfCPUs)\n", cv::getNumberOfCPUs());
+  if (!clip.empty()) {
+    std::vector<SceneFrame> loaded;
+    try {
+      loaded = LoadClip(clip, frames);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 1;
+    }
+    const cv::Size size = loaded.front().image.size();
+    std::printf("\n%s: %dx%d, %zu frames (%d timed), %d features%s\n", clip.c_str(), size.width,
+                size.height, loaded.size(), static_cast<int>(loaded.size()) - warmup,
+                reg.max_features,
+                loaded.size() > 1 && !IsIdentity(loaded[1].H_curr_from_prev)
+                    ? ", corner error against homographies.txt"
+                    : "");
+    std::stringstream threads_in(thread_list);
+    std::string t_item;
+    while (std::getline(threads_in, t_item, ',')) {
+      const int threads = std::atoi(t_item.c_str());
+      cv::setNumThreads(threads > 0 ? threads : -1);
+      RunDetector(loaded, reg, motion, threads, warmup);
+      if (baseline) RunBaseline(loaded, reg.max_features, warmup);
+    }
+    return 0;
+  }
   std::stringstream list(sizes);
   std::string item;
   while (std::getline(list, item, ',')) {

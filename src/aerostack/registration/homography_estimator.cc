@@ -50,6 +50,91 @@ bool IsPlausibleHomography(const RegistrationOptions& options, const Homography&
   return true;
 }
 
+namespace {
+
+// Gauss-Newton steps on the squared reprojection error of the
+// correspondences within `threshold_px` of H (the set is fixed by H), in
+// coordinates normalised to zero mean and unit mean distance, with h33 = 1.
+// Returns H itself when the steps do not lower the error.
+Homography RefineOnInliers(const Homography& H, const std::vector<cv::Point2f>& prev,
+                           const std::vector<cv::Point2f>& curr, int n, double threshold_px) {
+  const double thr2 = threshold_px * threshold_px;
+  std::vector<int> set;
+  set.reserve(n);
+  cv::Point2d cp(0, 0), cc(0, 0);
+  for (int i = 0; i < n; ++i) {
+    const cv::Point2d p = Apply(H, cv::Point2d(prev[i]));
+    const double dx = p.x - curr[i].x, dy = p.y - curr[i].y;
+    if (!(dx * dx + dy * dy <= thr2)) continue;
+    set.push_back(i);
+    cp += cv::Point2d(prev[i]);
+    cc += cv::Point2d(curr[i]);
+  }
+  if (set.size() < 8) return H;
+  cp *= 1.0 / set.size();
+  cc *= 1.0 / set.size();
+  double dp = 0, dc = 0;
+  for (int i : set) {
+    dp += cv::norm(cv::Point2d(prev[i]) - cp);
+    dc += cv::norm(cv::Point2d(curr[i]) - cc);
+  }
+  if (!(dp > 0 && dc > 0)) return H;
+  const double sp = std::sqrt(2.0) * set.size() / dp, sc = std::sqrt(2.0) * set.size() / dc;
+  const cv::Matx33d Tp(sp, 0, -sp * cp.x, 0, sp, -sp * cp.y, 0, 0, 1);
+  const cv::Matx33d Tc(sc, 0, -sc * cc.x, 0, sc, -sc * cc.y, 0, 0, 1);
+  std::vector<cv::Point2d> a(set.size()), b(set.size());
+  for (size_t k = 0; k < set.size(); ++k) {
+    a[k] = Apply(Tp, cv::Point2d(prev[set[k]]));
+    b[k] = Apply(Tc, cv::Point2d(curr[set[k]]));
+  }
+  const auto cost = [&](const cv::Matx33d& G) {
+    double e = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      const cv::Point2d q = Apply(G, a[k]);
+      e += (q.x - b[k].x) * (q.x - b[k].x) + (q.y - b[k].y) * (q.y - b[k].y);
+    }
+    return e;
+  };
+  cv::Matx33d G = Tc * H * Tp.inv();
+  if (!(std::fabs(G(2, 2)) > 1e-12)) return H;
+  G *= 1.0 / G(2, 2);
+  const double start = cost(G);
+  double best = start;
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    cv::Matx<double, 8, 8> JtJ = cv::Matx<double, 8, 8>::zeros();
+    cv::Matx<double, 8, 1> Jtr = cv::Matx<double, 8, 1>::zeros();
+    for (size_t k = 0; k < a.size(); ++k) {
+      const double x = a[k].x, y = a[k].y;
+      const double w = 1.0 / (G(2, 0) * x + G(2, 1) * y + 1.0);
+      const double u = (G(0, 0) * x + G(0, 1) * y + G(0, 2)) * w;
+      const double v = (G(1, 0) * x + G(1, 1) * y + G(1, 2)) * w;
+      const double ju[8] = {x * w, y * w, w, 0, 0, 0, -u * x * w, -u * y * w};
+      const double jv[8] = {0, 0, 0, x * w, y * w, w, -v * x * w, -v * y * w};
+      const double ru = u - b[k].x, rv = v - b[k].y;
+      for (int r = 0; r < 8; ++r) {
+        Jtr(r) += ju[r] * ru + jv[r] * rv;
+        for (int c = r; c < 8; ++c) JtJ(r, c) += ju[r] * ju[c] + jv[r] * jv[c];
+      }
+    }
+    for (int r = 0; r < 8; ++r) {
+      for (int c = 0; c < r; ++c) JtJ(r, c) = JtJ(c, r);
+    }
+    cv::Matx<double, 8, 1> step;
+    if (!cv::solve(JtJ, -Jtr, step, cv::DECOMP_CHOLESKY)) break;
+    cv::Matx33d next = G;
+    for (int i = 0; i < 8; ++i) next.val[i] += step(i);
+    const double e = cost(next);
+    if (!(e < best)) break;
+    best = e;
+    G = next;
+  }
+  if (!(best < start)) return H;
+  cv::Matx33d out = Tc.inv() * G * Tp;
+  return out * (1.0 / out(2, 2));
+}
+
+}  // namespace
+
 HomographyEstimate EstimateHomography(const RegistrationOptions& options,
                                       const std::vector<cv::Point2f>& prev,
                                       const std::vector<cv::Point2f>& curr, cv::Size image_size,
@@ -64,11 +149,28 @@ HomographyEstimate EstimateHomography(const RegistrationOptions& options,
   }
   cv::Mat prev_mat(est.correspondences, 1, CV_32FC2, const_cast<cv::Point2f*>(prev.data()));
   cv::Mat curr_mat(est.correspondences, 1, CV_32FC2, const_cast<cv::Point2f*>(curr.data()));
+  // Many correspondences: the robust fit (and OpenCV's refinement) runs on
+  // an evenly spaced subset, and Gauss-Newton refines on all the inliers.
+  const int fit_max = options.fit_max_correspondences;
+  const bool subset = fit_max > 0 && est.correspondences > fit_max;
+  std::vector<cv::Point2f> sub_prev, sub_curr;
+  cv::Mat fit_prev = prev_mat, fit_curr = curr_mat;
+  if (subset) {
+    sub_prev.reserve(fit_max);
+    sub_curr.reserve(fit_max);
+    for (int k = 0; k < fit_max; ++k) {
+      const int i = static_cast<int>(static_cast<long long>(k) * est.correspondences / fit_max);
+      sub_prev.push_back(prev[i]);
+      sub_curr.push_back(curr[i]);
+    }
+    fit_prev = cv::Mat(fit_max, 1, CV_32FC2, sub_prev.data());
+    fit_curr = cv::Mat(fit_max, 1, CV_32FC2, sub_curr.data());
+  }
   const int method = options.method == HomographyMethod::kMagsac ? cv::USAC_MAGSAC : cv::RANSAC;
   cv::theRNG().state = static_cast<uint64_t>(options.seed) * 2654435761u + 1u;
   cv::Mat H_mat;
   try {
-    H_mat = cv::findHomography(prev_mat, curr_mat, method, options.ransac_threshold_px,
+    H_mat = cv::findHomography(fit_prev, fit_curr, method, options.ransac_threshold_px,
                                cv::noArray(), options.ransac_iterations, options.ransac_confidence);
   } catch (const cv::Exception&) {
     H_mat.release();
@@ -79,6 +181,7 @@ HomographyEstimate EstimateHomography(const RegistrationOptions& options,
   }
   Homography H;
   for (int i = 0; i < 9; ++i) H.val[i] = H_mat.at<double>(i / 3, i % 3);
+  if (subset) H = RefineOnInliers(H, prev, curr, est.correspondences, options.ransac_threshold_px);
   if (!IsPlausibleHomography(options, H, image_size, &est.failure)) {
     // An ill-conditioned perspective part: fall back to the affine model
     // (robust fit + refinement), which is what a near-nadir camera mostly

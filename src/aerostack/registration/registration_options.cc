@@ -82,6 +82,10 @@ void RegistrationOptions::DescribeFields(OptionSet* set) {
   set->Add("plane_test_fit_tracks", &plane_test_fit_tracks,
            "most tracks the ground-plane test's robust fit uses (all are tested against it)",
            Range{8, 10000000});
+  set->Add("fit_max_correspondences", &fit_max_correspondences,
+           "most tracks the robust homography fit samples; Gauss-Newton then refines on every "
+           "inlier (0 = all)",
+           Range{0, 100000000});
   set->AddEnum("method", &method, "robust homography estimator",
                {HomographyMethod::kRansac, HomographyMethod::kMagsac});
   set->Add("ransac_threshold_px", &ransac_threshold_px, "inlier threshold of the robust fit, px",

@@ -148,6 +148,13 @@ struct RegistrationOptions {
   // homography has 8 degrees of freedom, and 1000 spread tracks pin it far
   // below the KLT noise, for a third of the cost at 1920x1080 [GUESS].
   int plane_test_fit_tracks = 1000;
+  // With more correspondences than this, the robust fit runs on this many
+  // (evenly spaced in track order) and Gauss-Newton then refines the
+  // homography on every inlier: OpenCV's refinement over 6,000 tracks took
+  // most of the step's 2 ms per 1920x1080 frame, and 1,500 spread tracks
+  // find the inliers as surely as all [GUESS, docs/measurements.md motion
+  // speed]. 0 = fit on all.
+  int fit_max_correspondences = 1500;
   HomographyMethod method = HomographyMethod::kRansac;
   // Inlier threshold of the robust fit, px (METHOD.md: 1.0).
   double ransac_threshold_px = 1.0;
