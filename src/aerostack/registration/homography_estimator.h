@@ -2,7 +2,9 @@
 // 3.2, refs 46/47; METHOD.md item 2.3):
 //   x_curr = H_curr_from_prev * x_prev.
 // RANSAC (or OpenCV's USAC/MAGSAC) followed by Levenberg-Marquardt refinement
-// on the inliers (cv::findHomography). Failure is a value: too few
+// on the inliers (cv::findHomography); with more than fit_max_correspondences
+// tracks, that runs on an evenly spaced subset and Gauss-Newton then refines
+// on all the tracks within ransac_threshold_px. Failure is a value: too few
 // correspondences or inliers, a degenerate inlier configuration, or a
 // transform that is implausible for one frame step (scale, shear and
 // perspective outside the bounds in RegistrationOptions).

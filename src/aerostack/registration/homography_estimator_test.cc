@@ -75,6 +75,31 @@ TEST(HomographyEstimatorTest, NoiseAndOutliers) {
   EXPECT_NEAR(est.median_residual_px, 0.118, 0.02);
 }
 
+
+// 8,000 tracks, a fifth of them outliers: the robust fit on a 1,500-track
+// subset, refined on every inlier, is as close to the true homography as
+// the fit on all of them (least squares over 6,400 inliers at 0.2 px noise;
+// the subset alone would be about sqrt(6400 / 1200) = 2.3 times farther),
+// and finds the same inliers.
+TEST(HomographyEstimatorTest, SubsetFitRefinedOnAllInliers) {
+  std::vector<cv::Point2f> prev, curr;
+  MakeCorrespondences(TestHomography(), 8000, 1600, 0.2, 4, &prev, &curr);
+  RegistrationOptions all, subset;
+  all.fit_max_correspondences = 0;
+  subset.fit_max_correspondences = 1500;
+  std::vector<uchar> mask_all, mask_subset;
+  const HomographyEstimate a = EstimateHomography(all, prev, curr, kImage, &mask_all);
+  const HomographyEstimate s = EstimateHomography(subset, prev, curr, kImage, &mask_subset);
+  ASSERT_TRUE(a.success) << a.failure;
+  ASSERT_TRUE(s.success) << s.failure;
+  const double error_all = CornerError(a.H_curr_from_prev, TestHomography());
+  const double error_subset = CornerError(s.H_curr_from_prev, TestHomography());
+  EXPECT_LT(error_all, 0.05);
+  EXPECT_LT(error_subset, 1.2 * error_all + 0.002);
+  int differ = 0;
+  for (size_t i = 0; i < mask_all.size(); ++i) differ += mask_all[i] != mask_subset[i];
+  EXPECT_LE(differ, 8);  // residuals within a hair of the 1 px threshold
+}
 TEST(HomographyEstimatorTest, DeterministicForASeed) {
   RegistrationOptions options;
   options.method = HomographyMethod::kMagsac;
