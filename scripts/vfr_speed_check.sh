@@ -28,7 +28,8 @@
 #
 # Environment: AEROSTACK (binary, default build/bin/aerostack), CLIPS
 # (default "calm:1 calm:2 calm:3 urban:1"), FRAMES (200), SIZE (960x540), GT_STEP_S
-# (0.5), MIN_TRACK_S (2).
+# (0.5), MIN_TRACK_S (2), ARGS (options for every detect and track run, e.g.
+# "--set tracking.accel_sigma_mps2=3").
 set -euo pipefail
 
 if [[ $# -ne 1 ]]; then
@@ -43,6 +44,7 @@ frames=${FRAMES:-200}
 size=${SIZE:-960x540}
 gt_step_s=${GT_STEP_S:-0.5}
 min_track_s=${MIN_TRACK_S:-2}
+read -r -a extra <<< "${ARGS:-}"
 fps=25
 gsd=0.3
 
@@ -74,10 +76,10 @@ for clip in $clips; do
     -vf "setpts=floor(3*N/2)/($fps*TB)" -fps_mode passthrough \
     -c:v libx264 -crf 12 -bf 0 -pix_fmt yuv420p "$dir/vfr.mkv"
   echo "== $name: detect on the $frames frames and on the $k frames of vfr.mkv" >&2
-  "$aerostack" detect "$dir/sim" --gsd $gsd --fps $fps --method detector \
+  "$aerostack" detect "$dir/sim" --gsd $gsd --fps $fps --method detector "${extra[@]}" \
     --json "$dir/full.jsonl" --tracks "$dir/full_tracks.csv" \
     --write-homographies "$dir/full_h.txt" > "$dir/full_detect.txt" 2>&1
-  "$aerostack" detect "$dir/vfr.mkv" --gsd $gsd --fps $fps --method detector \
+  "$aerostack" detect "$dir/vfr.mkv" --gsd $gsd --fps $fps --method detector "${extra[@]}" \
     --json "$dir/vfr.jsonl" --tracks "$dir/vfr_tracks.csv" \
     --write-homographies "$dir/vfr_h.txt" > "$dir/vfr_detect.txt" 2>&1
   grep -i "irregular\|gap" "$dir/vfr_detect.txt" >&2 || true
@@ -108,7 +110,7 @@ with open(out_path, "w") as o:
                             "detections": boxes.get(round(r["t_s"] * fps), [])}) + "\n")
 PY
     "$aerostack" track --det "$dir/oracle_$run.jsonl" --homographies "$dir/${run}_h.txt" \
-      --gsd $gsd --fps $fps --image-size "$size" --out "$dir/oracle_${run}_tracked.csv" \
+      --gsd $gsd --fps $fps --image-size "$size" "${extra[@]}" --out "$dir/oracle_${run}_tracked.csv" \
       --tracks "$dir/oracle_${run}_tracks.csv" > /dev/null
     python3 - "$dir/oracle_${run}_tracked.csv" "$dir/oracle_$run.jsonl" \
       "$dir/oracle_${run}_ids.jsonl" << 'PY'

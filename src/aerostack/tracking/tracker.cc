@@ -79,6 +79,8 @@ void TrackingOptions::DescribeFields(OptionSet* set) {
            Range{0.0, 10.0});
   set->Add("accel_sigma_mps2", &accel_sigma_mps2, "process noise: vehicle acceleration, m/s^2",
            Range{0.01, 100.0});
+  set->Add("sort_accel_sigma_mps2", &sort_accel_sigma_mps2,
+           "SORT baseline: process noise, vehicle acceleration, m/s^2", Range{0.01, 100.0});
   set->Add("position_sigma_px", &position_sigma_px, "detection centre noise, px",
            Range{0.01, 100.0});
   set->Add("initial_speed_sigma_kmh", &initial_speed_sigma_kmh,
@@ -353,7 +355,8 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
   tracks_.erase(tracks_.begin() + live, tracks_.end());
   if (!sort && options_.duplicate_overlap < 1) EndDuplicates(frame.time_s, finished);
 
-  const double accel_px = options_.accel_sigma_mps2 / gsd_m_per_px_;
+  const double accel_px =
+      (sort ? options_.sort_accel_sigma_mps2 : options_.accel_sigma_mps2) / gsd_m_per_px_;
   const double speed0_px = options_.initial_speed_sigma_kmh / speed_scale;
   const size_t existing = tracks_.size();
   for (int c = 0; c < cols; ++c) {

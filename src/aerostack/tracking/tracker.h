@@ -103,9 +103,16 @@ struct TrackingOptions {
   // Weight added when the detection comes from the stack the track last
   // took [GUESS].
   double stack_bonus = 0.5;
-  // Process noise: vehicle acceleration, m/s^2 [GUESS: brisk urban
-  // driving].
-  double accel_sigma_mps2 = 3.0;
+  // Process noise: vehicle acceleration, m/s^2. 2 (moderate urban driving;
+  // a car brakes at 3-4 m/s^2 at most in normal traffic) against 3: mean
+  // IDF1 0.845 against 0.836 on the simulated urban and overtake seeds 9-10,
+  // 1.5 / 1 give 0.845 / 0.843 (docs/measurements.md, tracking) [GUESS
+  // tuned]. A smoother filter carries a track past the detector's jumps
+  // between a vehicle's boxes.
+  double accel_sigma_mps2 = 2.0;
+  // The SORT baseline's own process noise, m/s^2 (SORT's published noise is
+  // in pixels; 3 m/s^2 is brisk urban driving) [GUESS].
+  double sort_accel_sigma_mps2 = 3.0;
   // Detection centre noise, px [GUESS: the detector's boxes of one vehicle
   // jump by a few px between scales].
   double position_sigma_px = 3.0;
