@@ -320,6 +320,17 @@ int main(int argc, char** argv) {
       thread_list.c_str(), baseline, sizes.c_str());
   for (const std::string& a : assignments) std::printf("  --set %s\n", a.c_str());
   std::printf("machine: %d cores (cv::getNumberOfCPUs)\n", cv::getNumberOfCPUs());
+  // Every thread count of --threads on the same frames.
+  const auto run_all = [&](const std::vector<SceneFrame>& frames_in) {
+    std::stringstream threads_in(thread_list);
+    std::string t_item;
+    while (std::getline(threads_in, t_item, ',')) {
+      const int threads = std::atoi(t_item.c_str());
+      cv::setNumThreads(threads > 0 ? threads : -1);
+      RunDetector(frames_in, reg, motion, threads, warmup);
+      if (baseline) RunBaseline(frames_in, reg.max_features, warmup);
+    }
+  };
   if (!clip.empty()) {
     std::vector<SceneFrame> loaded;
     try {
@@ -335,14 +346,7 @@ int main(int argc, char** argv) {
                 loaded.size() > 1 && !IsIdentity(loaded[1].H_curr_from_prev)
                     ? ", corner error against homographies.txt"
                     : "");
-    std::stringstream threads_in(thread_list);
-    std::string t_item;
-    while (std::getline(threads_in, t_item, ',')) {
-      const int threads = std::atoi(t_item.c_str());
-      cv::setNumThreads(threads > 0 ? threads : -1);
-      RunDetector(loaded, reg, motion, threads, warmup);
-      if (baseline) RunBaseline(loaded, reg.max_features, warmup);
-    }
+    run_all(loaded);
     return 0;
   }
   std::stringstream list(sizes);
@@ -361,14 +365,7 @@ int main(int argc, char** argv) {
     for (int t = 0; t < frames; ++t) rendered.push_back(scene.Render(t));
     std::printf("\n%dx%d, %d frames (%d timed), %d features\n", w, h, frames, frames - warmup,
                 reg.max_features);
-    std::stringstream threads_in(thread_list);
-    std::string t_item;
-    while (std::getline(threads_in, t_item, ',')) {
-      const int threads = std::atoi(t_item.c_str());
-      cv::setNumThreads(threads > 0 ? threads : -1);
-      RunDetector(rendered, reg, motion, threads, warmup);
-      if (baseline) RunBaseline(rendered, reg.max_features, warmup);
-    }
+    run_all(rendered);
   }
   return 0;
 }
