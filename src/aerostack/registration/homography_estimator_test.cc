@@ -75,7 +75,6 @@ TEST(HomographyEstimatorTest, NoiseAndOutliers) {
   EXPECT_NEAR(est.median_residual_px, 0.118, 0.02);
 }
 
-
 // 8,000 tracks, a fifth of them outliers: the robust fit on a 1,500-track
 // subset, refined on every inlier, is as close to the true homography as
 // the fit on all of them (least squares over 6,400 inliers at 0.2 px noise;
