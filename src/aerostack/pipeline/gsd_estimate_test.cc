@@ -33,7 +33,7 @@ PipelineConfig BaseConfig() {
   return config;
 }
 
-// The estimate aims at 20 %. On this clip it measures +7.0 % at 0.15 m/px
+// The estimate aims at 20 %. On this clip it measures +6.9 % at 0.15 m/px
 // and +31 % (0.392) at 0.3 m/px with the shipped detector, whose degraded
 // training copies widen the sizes it answers to (docs/measurements.md, GSD
 // estimation). The bound is 80 % of one coarse ladder step (x1.41) on a log
