@@ -5,6 +5,7 @@
 // Fig. 11-style plots through gnuplot and prints the [[table]]s (also in
 // OUTPUT_DIR/tables.md). `--table` only prints the tables of the stored
 // results (read-only, so it may run beside a sweep in progress).
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -15,6 +16,7 @@
 #include "aerostack/cli/command_registry.h"
 #include "aerostack/cli/input_parameters.h"
 #include "aerostack/cli/option_sets.h"
+#include "aerostack/detection/detector_model.h"
 #include "aerostack/evaluation/experiment.h"
 #include "aerostack/evaluation/experiment_runner.h"
 #include "aerostack/evaluation/sequence_evaluation.h"
@@ -29,6 +31,29 @@ namespace aerostack::cli {
 namespace {
 
 namespace fs = std::filesystem;
+
+// 64-bit FNV-1a of a file's bytes, folded into *hash; false if it does not
+// open.
+bool HashFile(const std::string& path, uint64_t* hash) {
+  std::FILE* in = std::fopen(path.c_str(), "rb");
+  if (in == nullptr) return false;
+  unsigned char buf[1 << 16];
+  for (size_t n; (n = std::fread(buf, 1, sizeof(buf), in)) > 0;) {
+    for (size_t i = 0; i < n; ++i) *hash = (*hash ^ buf[i]) * 1099511628211ull;
+  }
+  std::fclose(in);
+  return true;
+}
+
+// What computes an experiment's cells: this program and the shipped detector
+// model (RunnerOptions::build_id); empty if the program cannot be read.
+std::string BuildId() {
+  uint64_t program = 14695981039346656037ull, model = program;
+  if (!HashFile("/proc/self/exe", &program)) return "";
+  const bool has_model = HashFile(DefaultDetectorModelPath(), &model);
+  return fmt::format("program {:016x} model {}", program,
+                     has_model ? fmt::format("{:016x}", model) : std::string("none"));
+}
 
 struct ExperimentFlags {
   std::string config;
@@ -150,6 +175,7 @@ CommandRun SetUp(CLI::App* sub) {
     };
     RunnerOptions runner;
     if (f->threads) runner.threads = *f->threads;
+    runner.build_id = BuildId();
     const ExperimentReport report = RunExperiment(runner, ex, run_cell);
     const RunSummary& summary = report.summary;
     std::printf("cells %d: %d run now, %d already done, %d failed, %d not started (%.1f s)\n",

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "aerostack/evaluation/results_table.h"
+#include "aerostack/io/text_fields.h"
 #include "aerostack/util/atomic_file.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/progress.h"
@@ -76,6 +77,32 @@ RunSummary RunCells(const RunnerOptions& options, const std::vector<Cell>& cells
   return summary;
 }
 
+namespace {
+
+// Throws aerostack::Error if results_path holds finished cells and its
+// sidecar names another build (or none); otherwise records build_id there.
+void CheckBuild(const std::string& results_path, const std::string& build_id, size_t rows) {
+  const std::string sidecar = results_path + ".build";
+  std::string recorded;
+  if (std::filesystem::exists(sidecar)) {
+    recorded = ReadTextFile(sidecar, "results build");
+    while (!recorded.empty() && (recorded.back() == '\n' || recorded.back() == '\r')) {
+      recorded.pop_back();
+    }
+  }
+  if (recorded == build_id) return;
+  if (rows > 0) {
+    throw Error(results_path + ": its " + std::to_string(rows) +
+                " finished cells were computed by " +
+                (recorded.empty() ? std::string("an unrecorded") : std::string("another")) +
+                " aerostack build; delete it or choose another output_dir to run them again "
+                "(--table still prints them)");
+  }
+  WriteFileAtomically(sidecar, build_id + "\n");
+}
+
+}  // namespace
+
 ExperimentReport RunExperiment(const RunnerOptions& options, const Experiment& experiment,
                                const CellFunction& run_cell) {
   std::error_code ec;
@@ -87,6 +114,9 @@ ExperimentReport RunExperiment(const RunnerOptions& options, const Experiment& e
   ExperimentReport report;
   report.results_path = (std::filesystem::path(experiment.output_dir) / "results.csv").string();
   ResultsStore store(report.results_path, experiment.AxisNames());
+  if (!options.build_id.empty()) {
+    CheckBuild(report.results_path, options.build_id, store.Rows().size());
+  }
   RunnerOptions run_options = options;
   if (run_options.threads <= 0) run_options.threads = experiment.threads;
   report.summary = RunCells(run_options, experiment.Cells(), run_cell, &store);

@@ -21,6 +21,12 @@ using CellFunction = std::function<EvaluationResult(const Cell&)>;
 struct RunnerOptions {
   int threads = 0;       // 0 = std::thread::hardware_concurrency()
   bool progress = true;  // progress line on stderr (only drawn on a terminal)
+  // What computes the cells (for `aerostack experiment`, a hash of the
+  // program and the shipped detector model); empty = not checked. It is kept
+  // beside the results (results.csv.build), and RunExperiment refuses to
+  // resume a results file whose finished cells another build computed: their
+  // figures would silently stand for code that no longer runs.
+  std::string build_id;
 };
 
 struct RunSummary {

@@ -349,18 +349,29 @@ TEST(ExperimentRunnerTest, StopRequestStartsNoNewCell) {
   EXPECT_EQ(calls, 5 + 26);
 }
 
-TEST(ExperimentRunnerTest, RunExperimentWritesResultsAndPlotsAndResumes) {
-  const std::string dir = testing::MakeTempDir() + "/sweep";
+// The Fig. 11(b) experiment with its output_dir moved to `dir`.
+Experiment Fig11bWritingTo(const std::string& dir) {
   const std::string text = std::string(kFig11b).replace(std::string(kFig11b).find("out/fig11b"),
                                                         std::string("out/fig11b").size(), dir);
-  const Experiment e = ParseExperiment(text, "fig11b.toml");
-  int calls = 0;
-  std::mutex mutex;
-  const CellFunction fake = [&](const Cell& c) {
-    std::lock_guard<std::mutex> lock(mutex);
-    ++calls;
+  return ParseExperiment(text, "fig11b.toml");
+}
+
+// A cell function that counts its calls (under *mutex) and returns
+// FakeResult.
+CellFunction CountingFake(int* calls, std::mutex* mutex) {
+  return [calls, mutex](const Cell& c) {
+    std::lock_guard<std::mutex> lock(*mutex);
+    ++*calls;
     return FakeResult(c);
   };
+}
+
+TEST(ExperimentRunnerTest, RunExperimentWritesResultsAndPlotsAndResumes) {
+  const std::string dir = testing::MakeTempDir() + "/sweep";
+  const Experiment e = Fig11bWritingTo(dir);
+  int calls = 0;
+  std::mutex mutex;
+  const CellFunction fake = CountingFake(&calls, &mutex);
   const ExperimentReport first = RunExperiment({.threads = 2, .progress = false}, e, fake);
   EXPECT_EQ(first.summary.finished, 30);
   EXPECT_EQ(calls, 30);
@@ -382,6 +393,42 @@ TEST(ExperimentRunnerTest, RunExperimentWritesResultsAndPlotsAndResumes) {
   EXPECT_EQ(second.summary.skipped, 30);
   EXPECT_EQ(calls, 30);
   EXPECT_EQ(second.plots.size(), 3u);
+}
+
+// Finished cells of another build are not resumed: that would present old
+// figures as the current program's.
+TEST(ExperimentRunnerTest, RefusesToResumeCellsOfAnotherBuild) {
+  const std::string dir = testing::MakeTempDir() + "/sweep";
+  const Experiment e = Fig11bWritingTo(dir);
+  int calls = 0;
+  std::mutex mutex;
+  const CellFunction fake = CountingFake(&calls, &mutex);
+  RunnerOptions a{.threads = 2, .progress = false, .build_id = "program 1"};
+  RunnerOptions b = a;
+  b.build_id = "program 2";
+  EXPECT_EQ(RunExperiment(a, e, fake).summary.finished, 30);
+  EXPECT_EQ(ReadTextFile(dir + "/results.csv.build", "build"), "program 1\n");
+  EXPECT_EQ(RunExperiment(a, e, fake).summary.skipped, 30);
+  try {
+    RunExperiment(b, e, fake);
+    ADD_FAILURE() << "resumed another build's cells";
+  } catch (const Error& err) {
+    const std::string what = err.what();
+    EXPECT_NE(what.find(dir + "/results.csv: its 30 finished cells"), std::string::npos) << what;
+    EXPECT_NE(what.find("another aerostack build"), std::string::npos) << what;
+  }
+  EXPECT_EQ(calls, 30);
+  EXPECT_EQ(ReadResults(dir + "/results.csv", e.AxisNames()).size(), 30u);  // nothing lost
+  // A results file without a recorded build is refused too; an unchecked run
+  // (empty build_id) resumes it.
+  std::filesystem::remove(dir + "/results.csv.build");
+  EXPECT_THROW(RunExperiment(a, e, fake), Error);
+  EXPECT_EQ(RunExperiment({.threads = 2, .progress = false}, e, fake).summary.skipped, 30);
+  // Deleting the results runs every cell again under the new build.
+  std::filesystem::remove(dir + "/results.csv");
+  EXPECT_EQ(RunExperiment(b, e, fake).summary.finished, 30);
+  EXPECT_EQ(ReadTextFile(dir + "/results.csv.build", "build"), "program 2\n");
+  EXPECT_EQ(calls, 60);
 }
 
 TEST(ResultsStoreTest, RefusesAFileOfAnotherGrid) {
