@@ -98,32 +98,35 @@ std::vector<SceneVehicle> Cars(cv::Size ground, int count) {
   return cars;
 }
 
-bool IsIdentity(const Homography& H) { return cv::norm(H, Homography::eye()) == 0; }
+// The first frames of a video or image folder as grey images, with the exact
+// homographies of the homographies.txt beside them (the sidecar folder of
+// `aerostack simulate` output, else the video's folder) when there is one.
+struct LoadedClip {
+  std::vector<SceneFrame> frames;
+  bool has_truth = false;  // frames[t].H_curr_from_prev are exact
+};
 
-// The first `frames` frames of a video or image folder as grey images, with
-// the exact homographies of a homographies.txt beside the frames (the
-// simulator's sidecar) when there is one, identity otherwise. Throws
-// aerostack::Error when the input does not open or holds no frame.
-std::vector<SceneFrame> LoadClip(const std::string& path, int frames) {
+// Throws aerostack::Error when the input does not open or holds no frame.
+LoadedClip LoadClip(const std::string& path, int frames) {
   std::unique_ptr<FrameSource> source = FrameSource::Open(path);
+  const std::filesystem::path dir =
+      source->sidecar_dir().value_or(std::filesystem::path(path).parent_path().string());
   std::map<int, Homography> truth;
-  for (const std::filesystem::path& dir :
-       {std::filesystem::path(path).parent_path(), std::filesystem::path(path)}) {
-    if (truth.empty() && std::filesystem::is_regular_file(dir / "homographies.txt")) {
-      truth = ReadHomographies((dir / "homographies.txt").string());
-    }
+  if (std::filesystem::is_regular_file(dir / "homographies.txt")) {
+    truth = ReadHomographies((dir / "homographies.txt").string());
   }
-  std::vector<SceneFrame> out;
+  LoadedClip out;
+  out.has_truth = !truth.empty();
   cv::Mat gray;
-  while (static_cast<int>(out.size()) < frames && source->Read(&gray)) {
+  while (static_cast<int>(out.frames.size()) < frames && source->Read(&gray)) {
     SceneFrame f;
     f.image = gray.clone();
     f.H_curr_from_prev = Homography::eye();
-    const int k = static_cast<int>(out.size());
+    const int k = static_cast<int>(out.frames.size());
     if (const auto it = truth.find(k); it != truth.end() && k > 0) f.H_curr_from_prev = it->second;
-    out.push_back(std::move(f));
+    out.frames.push_back(std::move(f));
   }
-  if (out.empty()) throw Error(path + ": no frame decoded");
+  if (out.frames.empty()) throw Error(path + ": no frame decoded");
   return out;
 }
 
@@ -159,8 +162,11 @@ struct Means {
   }
 };
 
-void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOptions& reg,
-                 const MotionOptions& motion, int threads, int warmup) {
+// has_truth: frames[t].H_curr_from_prev are exact (the corner error is
+// measured against them).
+void RunDetector(const std::vector<SceneFrame>& frames, bool has_truth,
+                 const RegistrationOptions& reg, const MotionOptions& motion, int threads,
+                 int warmup) {
   RegistrationOptions options = reg;
   options.threads = threads;
   if (threads == 0) cv::setNumThreads(-1);
@@ -170,7 +176,6 @@ void RunDetector(const std::vector<SceneFrame>& frames, const RegistrationOption
   int unregistered = 0, vectors = 0, tracked = 0, checked = 0;
   int found[3] = {0, 0, 0}, total[3] = {0, 0, 0};
   MotionFrame out;
-  const bool has_truth = frames.size() < 2 || !IsIdentity(frames[1].H_curr_from_prev);
   for (size_t t = 0; t < frames.size(); ++t) {
     detector.Process(frames[t].image, &out);
     if (t > 0 && has_truth) {
@@ -321,32 +326,30 @@ int main(int argc, char** argv) {
   for (const std::string& a : assignments) std::printf("  --set %s\n", a.c_str());
   std::printf("machine: %d cores (cv::getNumberOfCPUs)\n", cv::getNumberOfCPUs());
   // Every thread count of --threads on the same frames.
-  const auto run_all = [&](const std::vector<SceneFrame>& frames_in) {
+  const auto run_all = [&](const std::vector<SceneFrame>& frames_in, bool has_truth) {
     std::stringstream threads_in(thread_list);
     std::string t_item;
     while (std::getline(threads_in, t_item, ',')) {
       const int threads = std::atoi(t_item.c_str());
       cv::setNumThreads(threads > 0 ? threads : -1);
-      RunDetector(frames_in, reg, motion, threads, warmup);
+      RunDetector(frames_in, has_truth, reg, motion, threads, warmup);
       if (baseline) RunBaseline(frames_in, reg.max_features, warmup);
     }
   };
   if (!clip.empty()) {
-    std::vector<SceneFrame> loaded;
+    LoadedClip loaded;
     try {
       loaded = LoadClip(clip, frames);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       return 1;
     }
-    const cv::Size size = loaded.front().image.size();
+    const cv::Size size = loaded.frames.front().image.size();
     std::printf("\n%s: %dx%d, %zu frames (%d timed), %d features%s\n", clip.c_str(), size.width,
-                size.height, loaded.size(), static_cast<int>(loaded.size()) - warmup,
+                size.height, loaded.frames.size(), static_cast<int>(loaded.frames.size()) - warmup,
                 reg.max_features,
-                loaded.size() > 1 && !IsIdentity(loaded[1].H_curr_from_prev)
-                    ? ", corner error against homographies.txt"
-                    : "");
-    run_all(loaded);
+                loaded.has_truth ? ", corner error against homographies.txt" : "");
+    run_all(loaded.frames, loaded.has_truth);
     return 0;
   }
   std::stringstream list(sizes);
@@ -365,7 +368,7 @@ int main(int argc, char** argv) {
     for (int t = 0; t < frames; ++t) rendered.push_back(scene.Render(t));
     std::printf("\n%dx%d, %d frames (%d timed), %d features\n", w, h, frames, frames - warmup,
                 reg.max_features);
-    run_all(rendered);
+    run_all(rendered, true);
   }
   return 0;
 }

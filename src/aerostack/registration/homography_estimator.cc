@@ -59,33 +59,36 @@ namespace {
 Homography RefineOnInliers(const Homography& H, const std::vector<cv::Point2f>& prev,
                            const std::vector<cv::Point2f>& curr, int n, double threshold_px) {
   const double thr2 = threshold_px * threshold_px;
-  std::vector<int> set;
-  set.reserve(n);
+  // The inliers' points, then normalised in place.
+  std::vector<cv::Point2d> a, b;
+  a.reserve(n);
+  b.reserve(n);
   cv::Point2d cp(0, 0), cc(0, 0);
   for (int i = 0; i < n; ++i) {
     const cv::Point2d p = Apply(H, cv::Point2d(prev[i]));
     const double dx = p.x - curr[i].x, dy = p.y - curr[i].y;
     if (!(dx * dx + dy * dy <= thr2)) continue;
-    set.push_back(i);
-    cp += cv::Point2d(prev[i]);
-    cc += cv::Point2d(curr[i]);
+    a.emplace_back(prev[i]);
+    b.emplace_back(curr[i]);
+    cp += a.back();
+    cc += b.back();
   }
-  if (set.size() < 8) return H;
-  cp *= 1.0 / set.size();
-  cc *= 1.0 / set.size();
+  const size_t m = a.size();
+  if (m < 8) return H;
+  cp *= 1.0 / m;
+  cc *= 1.0 / m;
   double dp = 0, dc = 0;
-  for (int i : set) {
-    dp += cv::norm(cv::Point2d(prev[i]) - cp);
-    dc += cv::norm(cv::Point2d(curr[i]) - cc);
+  for (size_t k = 0; k < m; ++k) {
+    dp += cv::norm(a[k] - cp);
+    dc += cv::norm(b[k] - cc);
   }
   if (!(dp > 0 && dc > 0)) return H;
-  const double sp = std::sqrt(2.0) * set.size() / dp, sc = std::sqrt(2.0) * set.size() / dc;
+  const double sp = std::sqrt(2.0) * m / dp, sc = std::sqrt(2.0) * m / dc;
   const cv::Matx33d Tp(sp, 0, -sp * cp.x, 0, sp, -sp * cp.y, 0, 0, 1);
   const cv::Matx33d Tc(sc, 0, -sc * cc.x, 0, sc, -sc * cc.y, 0, 0, 1);
-  std::vector<cv::Point2d> a(set.size()), b(set.size());
-  for (size_t k = 0; k < set.size(); ++k) {
-    a[k] = Apply(Tp, cv::Point2d(prev[set[k]]));
-    b[k] = Apply(Tc, cv::Point2d(curr[set[k]]));
+  for (size_t k = 0; k < m; ++k) {
+    a[k] = Apply(Tp, a[k]);
+    b[k] = Apply(Tc, b[k]);
   }
   const auto cost = [&](const cv::Matx33d& G) {
     double e = 0;

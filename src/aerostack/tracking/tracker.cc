@@ -283,7 +283,7 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
   }
   const double speed_scale = gsd_m_per_px_ * kMpsToKmh;  // px/s -> km/h
   const double margin = options_.border_margin_px;
-  const auto CutByBorder = [&](const Box& b) {
+  const auto cut_by_border = [&](const Box& b) {
     if (margin < 0 || frame.image_size.empty()) return false;
     return b.x <= margin || b.y <= margin || b.x + b.w >= frame.image_size.width - margin ||
            b.y + b.h >= frame.image_size.height - margin;
@@ -296,7 +296,7 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     t.h = first ? d.box.h : (1 - a) * t.h + a * d.box.h;
     const cv::Point2d pos = t.filter.position();
     t.path.Add(pos, frame.time_s, options_.path_step_s, gsd_m_per_px_);
-    if (!CutByBorder(d.box)) {
+    if (!cut_by_border(d.box)) {
       t.in_view_path.Add(pos, frame.time_s, options_.path_step_s, gsd_m_per_px_);
     }
     ++t.hits;
