@@ -210,7 +210,7 @@ void RunDetector(const std::vector<SceneFrame>& frames, bool has_truth,
     const MotionTimings& tm = detector.timings();
     const RegistrationTimings& r = tm.registration;
     means.n += 1;
-    means.Add("pyramid", r.pyramid_ms);
+    means.Add("(pyramid, within corner_resp)", r.pyramid_ms);
     means.Add("lk_fwd", r.lk_forward_ms);
     means.Add("lk_bwd", r.lk_backward_ms);
     means.Add("homography", r.homography_ms);
@@ -218,6 +218,8 @@ void RunDetector(const std::vector<SceneFrame>& frames, bool has_truth,
     means.Add("corner_select", r.corners.select_ms);
     means.Add("subpix", r.corners.subpix_ms);
     means.Add("dense_pass", r.dense_ms);
+    means.Add("plane", r.plane_test_ms);
+    means.Add("bookkeeping", r.bookkeeping_ms);
     means.Add("vectors+clusters", tm.vectors_ms + tm.cluster_ms);
     means.Add("TOTAL", tm.total_ms);
     vectors += static_cast<int>(out.vectors.size());

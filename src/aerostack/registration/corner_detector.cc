@@ -199,17 +199,42 @@ __attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessSt
   stripe_max_[stripe] = best;
 }
 
-void CornerDetector::ComputeCellMaxima(const cv::Mat& gray) {
-  if (stripes_ == 1) {  // a small crop: no task overhead
+void CornerDetector::ComputeCellMaxima(const cv::Mat& gray,
+                                       const std::function<void()>* alongside) {
+  if (stripes_ == 1 && alongside == nullptr) {  // a small crop: no task overhead
     ProcessStripe(gray, 0);
     return;
   }
+  // Task 0 is `alongside`; the workers take tasks in order, so it starts
+  // first and its worker then shares the remaining stripes.
+  const int first = alongside != nullptr ? -1 : 0;
   cv::parallel_for_(
-      cv::Range(0, stripes_),
+      cv::Range(first, stripes_),
       [&](const cv::Range& r) {
-        for (int s = r.start; s < r.end; ++s) ProcessStripe(gray, s);
+        for (int s = r.start; s < r.end; ++s) {
+          if (s < 0) {
+            (*alongside)();
+          } else {
+            ProcessStripe(gray, s);
+          }
+        }
       },
-      stripes_);
+      stripes_ - first);
+}
+
+void CornerDetector::PrepareResponse(const cv::Mat& gray, const std::function<void()>& alongside) {
+  AEROSTACK_CHECK(gray.type() == CV_8UC1);
+  prepared_ = nullptr;
+  if (gray.cols <= 2 * options_.border_px || gray.rows <= 2 * options_.border_px) {
+    alongside();
+    return;
+  }
+  Stopwatch watch;
+  Resize(gray.size());
+  ComputeCellMaxima(gray, &alongside);
+  prepared_ = gray.data;
+  prepared_size_ = gray.size();
+  prepared_ms_ = watch.ElapsedMs();
 }
 
 void CornerDetector::SortCandidates() {
@@ -245,13 +270,20 @@ void CornerDetector::DetectIn(const cv::Mat& full, cv::Rect roi, float min_respo
   const cv::Mat gray = full(roi);
   const cv::Point2f origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
   threshold_ = 0.f;
+  const bool prepared = prepared_ != nullptr && prepared_ == full.data &&
+                        prepared_size_ == full.size() && roi.size() == full.size();
+  prepared_ = nullptr;
   if (max_new <= 0 || gray.cols <= 2 * options_.border_px || gray.rows <= 2 * options_.border_px) {
     return;
   }
   Stopwatch watch;
-  Resize(gray.size());
-  ComputeCellMaxima(gray);
-  timings_.response_ms = watch.ElapsedMs();
+  if (prepared) {
+    timings_.response_ms = prepared_ms_;
+  } else {
+    Resize(gray.size());
+    ComputeCellMaxima(gray);
+    timings_.response_ms = watch.ElapsedMs();
+  }
   watch.Restart();
 
   const float global_max = *std::max_element(stripe_max_.begin(), stripe_max_.end());

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 #include <vector>
@@ -56,6 +57,13 @@ class CornerDetector {
                 const std::vector<cv::Point2f>& existing, int max_new,
                 std::vector<cv::Point2f>* corners, bool refine = true);
 
+  // Computes Detect's first step (the whole image's response and cell
+  // maxima) for `gray` now, while `alongside` runs on one of the workers,
+  // which then joins the response's stripes; the next Detect on this image
+  // skips that step. Its results are those of Detect alone: the step
+  // depends on the image only.
+  void PrepareResponse(const cv::Mat& gray, const std::function<void()>& alongside);
+
   // Response threshold the last Detect / DetectIn used (0 before any).
   float threshold() const { return threshold_; }
 
@@ -72,7 +80,9 @@ class CornerDetector {
   // Sorts candidates_ by key, stably.
   void SortCandidates();
   void Resize(cv::Size size);
-  void ComputeCellMaxima(const cv::Mat& gray);
+  // The cell maxima of `gray`, stripes in parallel; `alongside`, if given,
+  // is one more task of the same parallel loop.
+  void ComputeCellMaxima(const cv::Mat& gray, const std::function<void()>* alongside = nullptr);
   void ProcessStripe(const cv::Mat& gray, int stripe);
 
   RegistrationOptions options_;
@@ -97,6 +107,11 @@ class CornerDetector {
   std::vector<Candidate> candidates_, sort_buffer_;
   std::vector<cv::Point2f> fresh_;
   float threshold_ = 0.f;
+  // The image whose cell maxima PrepareResponse computed (null: none), and
+  // how long that took.
+  const uchar* prepared_ = nullptr;
+  cv::Size prepared_size_;
+  double prepared_ms_ = 0;
   CornerTimings timings_;
 };
 

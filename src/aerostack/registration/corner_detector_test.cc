@@ -181,6 +181,47 @@ TEST(CornerDetectorTest, SelectionEqualsScalarBruteForceOracle) {
   }
 }
 
+// PrepareResponse computes Detect's response step ahead, with another task
+// alongside: the corners are still the oracle's, the task runs once, and a
+// preparation serves only the next Detect and only on the image it was made
+// for (another image, or the same buffer refilled after that Detect, gets
+// its own response).
+TEST(CornerDetectorTest, PreparedResponseGivesTheOracleSelection) {
+  RegistrationOptions options;
+  cv::Mat a = Texture({333, 251}, 11);
+  const cv::Mat b = Texture({333, 251}, 12);
+  cv::RNG rng(4);
+  std::vector<cv::Point2f> existing;
+  for (int i = 0; i < 800; ++i)
+    existing.emplace_back(rng.uniform(0.f, 333.f), rng.uniform(0.f, 251.f));
+  const int budget = 100000;
+  CornerDetector detector(options);
+  int alongside_runs = 0;
+  std::vector<cv::Point2f> corners;
+
+  detector.PrepareResponse(a, [&] { ++alongside_runs; });
+  EXPECT_EQ(alongside_runs, 1);
+  detector.Detect(a, existing, budget, &corners, /*refine=*/false);
+  const std::vector<cv::Point2f> expected_a = OracleSelection(options, a, existing, budget);
+  ASSERT_GT(expected_a.size(), 40u);
+  EXPECT_EQ(corners, expected_a);
+
+  detector.PrepareResponse(a, [&] { ++alongside_runs; });
+  corners.clear();
+  detector.Detect(b, existing, budget, &corners, /*refine=*/false);
+  EXPECT_EQ(corners, OracleSelection(options, b, existing, budget));
+
+  detector.PrepareResponse(a, [&] { ++alongside_runs; });
+  corners.clear();
+  detector.Detect(a, existing, budget, &corners, /*refine=*/false);
+  EXPECT_EQ(corners, expected_a);
+  b.copyTo(a);  // the same buffer, new content
+  corners.clear();
+  detector.Detect(a, existing, budget, &corners, /*refine=*/false);
+  EXPECT_EQ(corners, OracleSelection(options, b, existing, budget));
+  EXPECT_EQ(alongside_runs, 3);
+}
+
 TEST(CornerDetectorTest, SubpixelCornersOfBlurredSquares) {
   // Squares covering pixels [x0, x0 + 20) have their corners at x0 - 0.5 in
   // OpenCV's pixel-centre coordinates.

@@ -238,17 +238,20 @@ void TrackManager::TestGroundPlane() {
   }
 }
 
-void TrackManager::StartTracks(const cv::Mat& gray, const RegistrationResult& result) {
+void TrackManager::FindNewCorners(const cv::Mat& gray, const RegistrationResult& result) {
   fresh_.clear();
   // Regular and dense-born tracks have budgets of their own.
   const int dense_live = static_cast<int>(std::count(dense_born_.begin(), dense_born_.end(), 1));
   corners_.Detect(gray, curr_, options_.max_features - (size() - dense_live), &fresh_);
   timings_.corners = corners_.timings();
-  const size_t regular = fresh_.size();
+  fresh_regular_ = fresh_.size();
   DetectDense(gray, result, options_.dense_max_features - dense_live);
+}
+
+void TrackManager::StartTracks() {
   for (size_t k = 0; k < fresh_.size(); ++k) {
     const cv::Point2f& p = fresh_[k];
-    dense_born_.push_back(k >= regular);
+    dense_born_.push_back(k >= fresh_regular_);
     off_plane_.push_back(0);
     ids_.push_back(next_id_++);
     lengths_.push_back(0);
@@ -256,6 +259,24 @@ void TrackManager::StartTracks(const cv::Mat& gray, const RegistrationResult& re
     inlier_.push_back(0);
     curr_.push_back(p);
   }
+}
+
+int TrackManager::StartLevels() const {
+  const bool predict = options_.predict_motion && last_registered_;
+  if (!predict || options_.lk_levels_predicted < 0) return options_.lk_levels;
+  return std::min(options_.lk_levels, options_.lk_levels_predicted + extra_levels_);
+}
+
+double TrackManager::EnsureLevels(std::vector<cv::Mat>* pyramid, int levels) const {
+  // With derivatives the pyramid holds an image and its gradients per level.
+  const int built = static_cast<int>(pyramid->size()) / 2 - 1;
+  if (built >= levels) return 0.0;
+  Stopwatch watch;
+  const cv::Mat full = (*pyramid)[0].clone();  // the build writes into level 0
+  const cv::Size win(options_.lk_window, options_.lk_window);
+  cv::buildOpticalFlowPyramid(full, *pyramid, win, levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
+  return watch.ElapsedMs();
 }
 
 RegistrationResult TrackManager::Process(const cv::Mat& gray) {
@@ -269,10 +290,18 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
   if (has_prev_ && gray.size() != size_) Reset();
   size_ = gray.size();
 
+  // The new frame's pyramid and its corner response (for StartTracks)
+  // depend on the image alone: the pyramid, a mostly serial step, is built
+  // on one worker while the others compute the response. The pyramid holds
+  // only the levels this frame's KLT starts with: with a good prediction
+  // that is full resolution and one level at most, half the cost of all.
   const cv::Size win(options_.lk_window, options_.lk_window);
-  cv::buildOpticalFlowPyramid(gray, pyr_curr_, win, options_.lk_levels, true,
-                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
-  timings_.pyramid_ms = watch.ElapsedMs();
+  corners_.PrepareResponse(gray, [&] {
+    Stopwatch pyramid_watch;
+    cv::buildOpticalFlowPyramid(gray, pyr_curr_, win, StartLevels(), true, cv::BORDER_REFLECT_101,
+                                cv::BORDER_CONSTANT, false);
+    timings_.pyramid_ms = pyramid_watch.ElapsedMs();
+  });
 
   if (has_prev_ && curr_.empty()) result.failure = "no live tracks";
   if (has_prev_ && !curr_.empty()) {
@@ -297,15 +326,15 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     // With a prediction, KLT first searches only the top lk_levels_predicted
     // levels' worth of displacement; a frame that does not register that way
     // is tracked again from the prediction with all lk_levels.
-    int levels = options_.lk_levels;
-    if (predict && options_.lk_levels_predicted >= 0) {
-      levels = std::min(levels, options_.lk_levels_predicted + extra_levels_);
-    }
+    int levels = StartLevels();
     timings_.lk_levels = levels;
     const float max_x = static_cast<float>(size_.width - 1);
     const float max_y = static_cast<float>(size_.height - 1);
     HomographyEstimate est;
     for (;;) {
+      // calcOpticalFlowPyrLK silently uses fewer levels than asked for when
+      // a pyramid has fewer.
+      timings_.pyramid_ms += EnsureLevels(&pyr_prev_, levels) + EnsureLevels(&pyr_curr_, levels);
       watch.Restart();
       cv::calcOpticalFlowPyrLK(pyr_prev_, pyr_curr_, prev_pts_, fwd_pts_, fwd_status_,
                                cv::noArray(), win, levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW,
@@ -447,7 +476,6 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
         Homography H = est.H_curr_from_prev * chain_[k - 1];
         chain_[k] = H * (1.0 / H(2, 2));
       }
-      TestGroundPlane();
       last_registered_ = true;
       last_H_ = est.H_curr_from_prev;
     } else {
@@ -459,9 +487,26 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
   }
   if (!result.registered && has_prev_) DropAllTracks();
 
+  // The ground-plane test and the search for new corners read the kept
+  // tracks and write apart, and both are mostly serial: they run side by
+  // side, and the new tracks are appended after both.
   watch.Restart();
+  cv::parallel_for_(
+      cv::Range(0, 2),
+      [&](const cv::Range& r) {
+        for (int task = r.start; task < r.end; ++task) {
+          if (task == 0 && result.registered) {
+            Stopwatch plane_watch;
+            TestGroundPlane();
+            timings_.plane_test_ms = plane_watch.ElapsedMs();
+          } else if (task == 1) {
+            FindNewCorners(gray, result);
+          }
+        }
+      },
+      2);
   const int before = size();
-  StartTracks(gray, result);
+  StartTracks();
   result.detected = size() - before;
   timings_.detect_ms = watch.ElapsedMs();
 

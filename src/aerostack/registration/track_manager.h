@@ -2,7 +2,10 @@
 // items 2.1-2.3).
 //
 // Per frame t: the image pyramid (with Scharr derivatives) is built once and
-// reused for forward (t-1 -> t) and backward (t -> t-1) pyramidal KLT. The
+// reused for forward (t-1 -> t) and backward (t -> t-1) pyramidal KLT; it
+// holds the levels the KLT passes use (coarser ones are added when a pass
+// needs them) and is built on one worker while the others compute the
+// frame's corner response. The
 // forward tracks that converge and stay inside the image give
 // H_curr_from_prev (homography_estimator.h, robust to the few bad tracks).
 // The backward check (forward-backward error at most max_fb_error_px) then
@@ -16,7 +19,9 @@
 // closer (dense_min_distance_px), up to dense_max_features more tracks.
 // Tracks from that dense pass are not used for the homography, nor are the
 // tracks that moved against the chained homographies over the last
-// plane_test_frames (vehicles, parallax; registration_options.h).
+// plane_test_frames (vehicles, parallax; registration_options.h); that test
+// runs beside the search for new corners. Results do not depend on the
+// number of threads.
 //
 // If a frame cannot be registered, all tracks are dropped and restarted from
 // corners of that frame, so the next frame can register again; chained
@@ -40,15 +45,18 @@
 namespace aerostack {
 
 struct RegistrationTimings {
+  // The new frame's pyramid: built alongside the corner response, so this
+  // overlaps corners.response_ms, which is the wall time of both.
   double pyramid_ms = 0;
   double lk_forward_ms = 0;
   double lk_backward_ms = 0;
   double homography_ms = 0;
-  double detect_ms = 0;  // corners.response_ms + select_ms + subpix_ms
+  double detect_ms = 0;  // new corners (select, subpix, dense) beside the ground-plane test
   CornerTimings corners;
   double dense_ms = 0;    // of detect_ms: the dense pass around the hints
   int dense_detected = 0; // corners it added
   double bookkeeping_ms = 0;
+  double plane_test_ms = 0;  // ground-plane test, alongside the new corners' search (detect_ms)
   double total_ms = 0;
   int backward_checked = 0;  // tracks given the backward KLT check
   int full_pyramid_retries = 0;  // 1: tracked again with all lk_levels (lk_levels_predicted failed)
@@ -110,7 +118,11 @@ class TrackManager {
  private:
   int Slot(long long frame) const { return static_cast<int>(frame % hist_len_); }
   void DropAllTracks();
-  void StartTracks(const cv::Mat& gray, const RegistrationResult& result);
+  // fresh_: new corners away from the live tracks, the regular detection's
+  // first (fresh_regular_ of them), then the dense pass's.
+  void FindNewCorners(const cv::Mat& gray, const RegistrationResult& result);
+  // Appends a track for each point of fresh_.
+  void StartTracks();
   // The homography from the good_* correspondences, without the dense-born
   // and off-plane tracks if there are any (without the dense-born ones only,
   // if the rest do not register); fills good_inlier_ for all of them.
@@ -131,6 +143,12 @@ class TrackManager {
   // Up to `budget` corners at DenseMinDistance() in the tiles around the
   // dense hints, appended to fresh_.
   void DetectDense(const cv::Mat& gray, const RegistrationResult& result, int budget);
+  // Levels the next KLT pass starts with: lk_levels, or from a prediction
+  // lk_levels_predicted plus extra_levels_.
+  int StartLevels() const;
+  // Builds the levels of `pyramid` above its full-resolution image up to
+  // `levels` if it has fewer; returns the milliseconds that took.
+  double EnsureLevels(std::vector<cv::Mat>* pyramid, int levels) const;
 
   RegistrationOptions options_;
   int hist_len_;  // positions kept per track
@@ -146,7 +164,9 @@ class TrackManager {
   int extra_levels_ = 0;  // added to lk_levels_predicted (PredictionMissed)
   std::vector<double> prediction_errors_;
   int64_t next_id_ = 0;
-  // Image pyramids of the previous and current frame (swapped each frame).
+  // Image pyramids (with derivatives) of the previous and current frame,
+  // swapped each frame. A frame's pyramid holds the levels its KLT passes
+  // needed; coarser ones are built only when a later pass needs them.
   std::vector<cv::Mat> pyr_prev_, pyr_curr_;
   // Track state (structure of arrays, index = track).
   std::vector<int64_t> ids_;
@@ -170,6 +190,7 @@ class TrackManager {
   std::vector<int> lengths_next_;
   std::vector<cv::Point2f> history_next_;
   std::vector<cv::Point2f> fresh_;
+  size_t fresh_regular_ = 0;
   std::vector<cv::Point2f> dense_hints_, blockers_;
   std::vector<uint8_t> dense_tiles_;
   std::vector<Homography> chain_;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/core/utility.hpp>
 #include <set>
 
 #include "aerostack/testing/synthetic_scene.h"
@@ -342,6 +343,69 @@ TEST(TrackManagerTest, SlowVehiclesLeaveTheFitThroughTheGroundPlaneTest) {
   EXPECT_GT(without_test, 3 * with_test);
   EXPECT_GT(on_vehicles, 0.9);
   EXPECT_LT(on_ground, 0.05);
+}
+
+// On two threads the new frame's pyramid is built alongside its corner
+// response, and the ground-plane test runs beside the search for new
+// corners: the tracks, their ground-plane flags and the homographies are
+// exactly those of one thread, with moving vehicles and the dense pass on.
+TEST(TrackManagerTest, TwoThreadsGiveTheTracksOfOne) {
+  std::vector<testing::SceneVehicle> cars;
+  for (int i = 0; i < 6; ++i)
+    cars.push_back({{150.0 + 90 * i, 200.0 + 25 * i}, {1.5, 0.4}, {30, 14}});
+  const SyntheticScene scene(SyntheticScene::Texture({900, 700}, 3), {480, 360}, {1.3, -0.7}, 0.002,
+                             1.001, cars);
+  const int threads_before = cv::getNumThreads();
+  struct Frame {
+    RegistrationResult result;
+    std::vector<int64_t> ids;
+    std::vector<cv::Point2f> positions;
+    std::vector<bool> off_plane;
+    int dense_detected = 0;
+  };
+  auto run = [&](int threads) {
+    RegistrationOptions options;
+    options.max_features = 1500;
+    options.dense_min_distance_px = 2;
+    options.threads = threads;
+    TrackManager tracks(options);
+    std::vector<Frame> frames;
+    for (int t = 0; t < 16; ++t) {
+      Frame f;
+      f.result = tracks.Process(scene.Render(t).image);
+      f.dense_detected = tracks.timings().dense_detected;
+      std::vector<cv::Point2f> hints;
+      for (int i = 0; i < tracks.size(); ++i) {
+        f.ids.push_back(tracks.id(i));
+        f.positions.push_back(tracks.position(i));
+        f.off_plane.push_back(tracks.off_plane(i));
+        if (tracks.off_plane(i)) hints.push_back(tracks.position(i));
+      }
+      tracks.SetDenseHints(hints);
+      frames.push_back(f);
+    }
+    return frames;
+  };
+  const std::vector<Frame> one = run(1);
+  const std::vector<Frame> two = run(2);
+  cv::setNumThreads(threads_before);
+  ASSERT_EQ(one.size(), two.size());
+  int off_plane = 0, dense = 0;
+  for (size_t t = 0; t < one.size(); ++t) {
+    dense += one[t].dense_detected;
+    EXPECT_EQ(one[t].result.registered, two[t].result.registered) << "frame " << t;
+    EXPECT_EQ(
+        cv::norm(one[t].result.H_curr_from_prev, two[t].result.H_curr_from_prev, cv::NORM_INF), 0.0)
+        << "frame " << t;
+    EXPECT_EQ(one[t].ids, two[t].ids) << "frame " << t;
+    EXPECT_EQ(one[t].positions, two[t].positions) << "frame " << t;
+    EXPECT_EQ(one[t].off_plane, two[t].off_plane) << "frame " << t;
+    off_plane +=
+        static_cast<int>(std::count(one[t].off_plane.begin(), one[t].off_plane.end(), true));
+  }
+  EXPECT_TRUE(one.back().result.registered);
+  EXPECT_GT(off_plane, 0);  // the vehicles' tracks leave the plane
+  EXPECT_GT(dense, 0);      // and the dense pass runs around them
 }
 
 TEST(TrackManagerTest, OptionsAreChecked) {
