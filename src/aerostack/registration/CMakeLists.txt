@@ -1,5 +1,6 @@
 aerostack_add_library(NAME registration
-  SOURCES registration_options.cc corner_detector.cc homography_estimator.cc track_manager.cc
+  SOURCES registration_options.cc corner_detector.cc homography_estimator.cc side_by_side.cc
+          track_manager.cc
   DEPS aerostack_io aerostack_geometry aerostack_util opencv_core opencv_imgproc opencv_video
        opencv_calib3d)
 
@@ -13,3 +14,5 @@ aerostack_add_test(NAME registration/real_registration_test SOURCES real_registr
   DEPS aerostack_registration aerostack_testing)
 aerostack_add_test(NAME registration/real_registration_slow_test
   SOURCES real_registration_slow_test.cc DEPS aerostack_registration aerostack_testing LABELS slow)
+aerostack_add_test(NAME registration/side_by_side_test SOURCES side_by_side_test.cc
+  DEPS aerostack_registration)

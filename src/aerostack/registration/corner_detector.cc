@@ -1,6 +1,7 @@
 #include "aerostack/registration/corner_detector.h"
 
 #include <algorithm>
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -8,6 +9,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "aerostack/registration/side_by_side.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/timer.h"
 
@@ -201,25 +203,31 @@ __attribute__((target_clones("avx2", "default"))) void CornerDetector::ProcessSt
 
 void CornerDetector::ComputeCellMaxima(const cv::Mat& gray,
                                        const std::function<void()>* alongside) {
-  if (stripes_ == 1 && alongside == nullptr) {  // a small crop: no task overhead
+  if (alongside != nullptr) {
+    // A worker takes stripes while the caller runs `alongside`, then both
+    // take the rest, one at a time.
+    std::atomic<int> next{0};
+    auto take_stripes = [&] {
+      for (int s = next.fetch_add(1); s < stripes_; s = next.fetch_add(1)) ProcessStripe(gray, s);
+    };
+    RunSideBySide(
+        [&] {
+          (*alongside)();
+          take_stripes();
+        },
+        take_stripes);
+    return;
+  }
+  if (stripes_ == 1) {  // a small crop: no task overhead
     ProcessStripe(gray, 0);
     return;
   }
-  // Task 0 is `alongside`; the workers take tasks in order, so it starts
-  // first and its worker then shares the remaining stripes.
-  const int first = alongside != nullptr ? -1 : 0;
   cv::parallel_for_(
-      cv::Range(first, stripes_),
+      cv::Range(0, stripes_),
       [&](const cv::Range& r) {
-        for (int s = r.start; s < r.end; ++s) {
-          if (s < 0) {
-            (*alongside)();
-          } else {
-            ProcessStripe(gray, s);
-          }
-        }
+        for (int s = r.start; s < r.end; ++s) ProcessStripe(gray, s);
       },
-      stripes_ - first);
+      stripes_);
 }
 
 void CornerDetector::PrepareResponse(const cv::Mat& gray, const std::function<void()>& alongside) {

@@ -58,8 +58,9 @@ class CornerDetector {
                 std::vector<cv::Point2f>* corners, bool refine = true);
 
   // Computes Detect's first step (the whole image's response and cell
-  // maxima) for `gray` now, while `alongside` runs on one of the workers,
-  // which then joins the response's stripes; the next Detect on this image
+  // maxima) for `gray` now, while `alongside` runs on the calling thread,
+  // which then joins the response's stripes (side_by_side.h: a worker that
+  // does not start in time leaves them all to it); the next Detect on this image
   // skips that step. Its results are those of Detect alone: the step
   // depends on the image only.
   void PrepareResponse(const cv::Mat& gray, const std::function<void()>& alongside);
@@ -81,7 +82,7 @@ class CornerDetector {
   void SortCandidates();
   void Resize(cv::Size size);
   // The cell maxima of `gray`, stripes in parallel; `alongside`, if given,
-  // is one more task of the same parallel loop.
+  // runs on the calling thread before it takes stripes too.
   void ComputeCellMaxima(const cv::Mat& gray, const std::function<void()>* alongside = nullptr);
   void ProcessStripe(const cv::Mat& gray, int stripe);
 

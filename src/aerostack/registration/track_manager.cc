@@ -5,6 +5,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "aerostack/registration/side_by_side.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/timer.h"
 
@@ -292,13 +293,19 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
 
   // The new frame's pyramid and its corner response (for StartTracks)
   // depend on the image alone: the pyramid, a mostly serial step, is built
-  // on one worker while the others compute the response. The pyramid holds
-  // only the levels this frame's KLT starts with: with a good prediction
-  // that is full resolution and one level at most, half the cost of all.
+  // while a worker computes the response. From a prediction the pyramid
+  // holds the levels the KLT passes of this frame and the next may start
+  // with (lk_levels_predicted and the adaptive level more), not all
+  // lk_levels: two of four levels, about 90 % of the cost, and the same
+  // count every frame, so that its buffers are reused.
   const cv::Size win(options_.lk_window, options_.lk_window);
+  const int build_levels =
+      options_.predict_motion && last_registered_ && options_.lk_levels_predicted >= 0
+          ? std::min(options_.lk_levels, std::max(StartLevels(), options_.lk_levels_predicted + 1))
+          : options_.lk_levels;
   corners_.PrepareResponse(gray, [&] {
     Stopwatch pyramid_watch;
-    cv::buildOpticalFlowPyramid(gray, pyr_curr_, win, StartLevels(), true, cv::BORDER_REFLECT_101,
+    cv::buildOpticalFlowPyramid(gray, pyr_curr_, win, build_levels, true, cv::BORDER_REFLECT_101,
                                 cv::BORDER_CONSTANT, false);
     timings_.pyramid_ms = pyramid_watch.ElapsedMs();
   });
@@ -491,20 +498,13 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
   // tracks and write apart, and both are mostly serial: they run side by
   // side, and the new tracks are appended after both.
   watch.Restart();
-  cv::parallel_for_(
-      cv::Range(0, 2),
-      [&](const cv::Range& r) {
-        for (int task = r.start; task < r.end; ++task) {
-          if (task == 0 && result.registered) {
-            Stopwatch plane_watch;
-            TestGroundPlane();
-            timings_.plane_test_ms = plane_watch.ElapsedMs();
-          } else if (task == 1) {
-            FindNewCorners(gray, result);
-          }
-        }
-      },
-      2);
+  RunSideBySide([&] { FindNewCorners(gray, result); },
+                [&] {
+                  if (!result.registered) return;
+                  Stopwatch plane_watch;
+                  TestGroundPlane();
+                  timings_.plane_test_ms = plane_watch.ElapsedMs();
+                });
   const int before = size();
   StartTracks();
   result.detected = size() - before;
