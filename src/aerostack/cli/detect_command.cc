@@ -50,7 +50,8 @@ CommandRun SetUp(CLI::App* sub) {
                   "finished tracks as CSV (id,first_frame,last_frame,frames,duration_s,"
                   "mean_speed_kmh,max_speed_kmh,path_length_m)");
   sub->add_flag("--tracks-only", f->tracks_only,
-                "write only detections with a track id (leave unconfirmed ones out)");
+                "write only detections with a track id (leave unconfirmed ones out), with the "
+                "tracks' filtered boxes (tracking.filtered_boxes)");
   sub->add_option("--gt", f->gt,
                   "ground truth (MOT gt or frame,x,y,w,h) to score against; found automatically "
                   "beside frames written by `aerostack simulate`");

@@ -45,13 +45,17 @@ CommandRun SetUp(CLI::App* sub) {
   sub->add_option("--image-size", f->image_size,
                   "WIDTHxHEIGHT of the detections' frames: boxes at their border are left out of "
                   "track speeds (default: unknown, every box counts)");
-  sub->add_flag("--tracks-only", f->tracks_only, "write only detections with a track id");
+  sub->add_flag("--tracks-only", f->tracks_only,
+                "write only detections with a track id, with the tracks' filtered boxes "
+                "(tracking.filtered_boxes)");
   sub->add_flag("--one-based", f->one_based, "the detections use 1-based frames; so does --out");
   AddPipelineFlags(sub, &f->pipeline);
   return [f] {
     AllOptions options;
     ApplyPipelineFlags(f->pipeline, &options);
-    const TrackingOptions& tracking = options.pipeline.tracking;
+    TrackingOptions tracking = options.pipeline.tracking;
+    // Filtered boxes are the tracks' output only (tracking.filtered_boxes).
+    tracking.filtered_boxes = tracking.filtered_boxes && f->tracks_only;
     if (tracking.tracker == TrackerKind::kOff) throw Error("--tracker off: nothing to do");
     cv::Size image_size;
     if (!f->image_size.empty() &&

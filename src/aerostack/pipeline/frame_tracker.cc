@@ -2,10 +2,11 @@
 
 namespace aerostack {
 
-FrameTracker::FrameTracker(const PipelineConfig& config)
+FrameTracker::FrameTracker(const PipelineConfig& config, bool tracks_only)
     : options_(config.tracking),
       gsd_m_per_px_(config.pipeline.gsd_m_per_px),
       fps_(config.pipeline.fps) {
+  options_.filtered_boxes = options_.filtered_boxes && tracks_only;
   Reset();
 }
 

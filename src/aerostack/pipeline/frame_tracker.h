@@ -13,8 +13,11 @@ namespace aerostack {
 
 class FrameTracker {
  public:
-  // Takes the tracking options, GSD and frame rate of `config`.
-  explicit FrameTracker(const PipelineConfig& config);
+  // Takes the tracking options, GSD and frame rate of `config`. With
+  // tracks_only (the output is the tracks, not every detection), a
+  // confirmed track's detections take its filtered box when
+  // tracking.filtered_boxes is on; otherwise they keep the detector's.
+  explicit FrameTracker(const PipelineConfig& config, bool tracks_only = false);
 
   bool enabled() const { return tracker_ != nullptr; }
   // Forgets every track (a new clip follows); ids start at 1 again.

@@ -131,7 +131,7 @@ PipelineRunSummary RunPipeline(const PipelineConfig& config, FrameSource* source
   }
 
   Pipeline pipeline(config);
-  FrameTracker tracker(config);
+  FrameTracker tracker(config, outputs.tracks_only);
   std::vector<TrackSummary> finished;
   PipelineRunSummary summary;
   // Counts the tracks that ended (in `finished`) and writes them.

@@ -85,6 +85,9 @@ void TrackingOptions::DescribeFields(OptionSet* set) {
            Range{0.01, 100.0});
   set->Add("initial_speed_sigma_kmh", &initial_speed_sigma_kmh,
            "velocity spread of a new track, km/h", Range{0.1, 1000.0});
+  set->Add("filtered_boxes", &filtered_boxes,
+           "with --tracks-only, a confirmed track's boxes are its filtered centre and smoothed "
+           "size (false: the detector's boxes)");
   set->Add("size_smoothing", &size_smoothing,
            "weight of a new detection's size in the track's box (1 = no smoothing)",
            Range{0.01, 1.0});
@@ -314,6 +317,10 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     }
     if (t.id >= 0) {
       d.id = t.id;
+      if (options_.filtered_boxes && t.hits >= 2) {
+        const cv::Point2d c = t.filter.position();
+        d.box = Box{c.x - 0.5 * t.w, c.y - 0.5 * t.h, t.w, t.h};
+      }
       if (t.hits >= 2) {
         const cv::Point2d v = t.filter.velocity();
         const double speed = std::hypot(v.x, v.y) * speed_scale;

@@ -121,6 +121,15 @@ struct TrackingOptions {
   // Weight of a new detection's width and height in the track's box
   // (exponential smoothing) [GUESS].
   double size_smoothing = 0.5;
+  // The tracks' output (--tracks-only): a confirmed track's boxes are its
+  // filtered centre and smoothed size instead of the detector's boxes, as
+  // in SORT's output. Simulated urban and overtake seeds 1-3 and UAVDT
+  // M0703 / M1303: IDF1 +0.000 to +0.018, HOTA +0.011 to +0.019 against the
+  // detector's boxes (docs/measurements.md, tracking). Applied by the
+  // tracker whenever on; the commands and the Python module turn it on only
+  // for --tracks-only, so that every other output keeps the detector's
+  // boxes.
+  bool filtered_boxes = true;
   // SORT baseline: minimum IoU of an assignment and frames without
   // detection before a track is dropped (Bewley et al.: 0.3 and 1).
   double sort_min_iou = 0.3;

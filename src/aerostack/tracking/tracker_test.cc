@@ -351,6 +351,42 @@ TEST(Tracker, MeanSpeedLeavesOutTheBoxesCutByTheImageBorder) {
 
 // Vehicles pass through the view for a long flight: finished tracks leave
 // the tracker, so the live set stays as small as the traffic in view.
+// With filtered_boxes a confirmed track's detections take the filter's
+// centre: under 1.5 px of centre noise, a moving camera and yaw, those
+// centres lie closer to the vehicles' true ones than the detector's, and
+// the box keeps the detector's size. Off, the detections keep their boxes.
+TEST(Tracker, FilteredBoxesLieCloserToTheVehicles) {
+  Scene scene = TwoLanes(2);
+  scene.wobble_px = 6;
+  scene.yaw_rate_rad_s = 0.05;
+  scene.noise_px = 1.5;
+  auto rms_error = [&](bool filtered, double* mean_w) {
+    TrackingOptions options;
+    options.filtered_boxes = filtered;
+    std::vector<TrackSummary> finished;
+    const std::vector<Observed> obs = RunTracker(scene, Frames(100), options, {}, &finished);
+    double sum2 = 0, sum_w = 0;
+    int n = 0;
+    for (const Observed& o : obs) {
+      if (o.detection.id < 0) continue;
+      const cv::Point2d d = o.detection.box.center() - scene.ImagePosition(o.vehicle, o.time_s);
+      sum2 += d.dot(d);
+      sum_w += o.detection.box.w;
+      ++n;
+    }
+    EXPECT_GT(n, 300);
+    *mean_w = sum_w / std::max(1, n);
+    return std::sqrt(sum2 / std::max(1, n));
+  };
+  double w_raw = 0, w_filtered = 0;
+  const double raw = rms_error(false, &w_raw);
+  const double filtered = rms_error(true, &w_filtered);
+  EXPECT_NEAR(raw, 1.5 * std::sqrt(2.0), 0.3);  // the detector's own noise
+  EXPECT_LT(filtered, 0.6 * raw);               // 0.82 against 2.13 px
+  EXPECT_DOUBLE_EQ(w_raw, 12.0);
+  EXPECT_NEAR(w_filtered, 12.0, 1e-9);
+}
+
 TEST(Tracker, MemoryStaysBoundedOnLongFlights) {
   Tracker tracker(TrackingOptions{}, kGsd, kFps);
   std::vector<TrackSummary> finished;
