@@ -53,9 +53,7 @@ CommandRun SetUp(CLI::App* sub) {
   return [f] {
     AllOptions options;
     ApplyPipelineFlags(f->pipeline, &options);
-    TrackingOptions tracking = options.pipeline.tracking;
-    // Filtered boxes are the tracks' output only (tracking.filtered_boxes).
-    tracking.filtered_boxes = tracking.filtered_boxes && f->tracks_only;
+    const TrackingOptions tracking = options.pipeline.tracking.ForOutput(f->tracks_only);
     if (tracking.tracker == TrackerKind::kOff) throw Error("--tracker off: nothing to do");
     cv::Size image_size;
     if (!f->image_size.empty() &&

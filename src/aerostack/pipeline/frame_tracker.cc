@@ -3,10 +3,9 @@
 namespace aerostack {
 
 FrameTracker::FrameTracker(const PipelineConfig& config, bool tracks_only)
-    : options_(config.tracking),
+    : options_(config.tracking.ForOutput(tracks_only)),
       gsd_m_per_px_(config.pipeline.gsd_m_per_px),
       fps_(config.pipeline.fps) {
-  options_.filtered_boxes = options_.filtered_boxes && tracks_only;
   Reset();
 }
 

@@ -262,10 +262,10 @@ void TrackManager::StartTracks() {
   }
 }
 
-int TrackManager::StartLevels() const {
+int TrackManager::PredictedLevels(int extra) const {
   const bool predict = options_.predict_motion && last_registered_;
   if (!predict || options_.lk_levels_predicted < 0) return options_.lk_levels;
-  return std::min(options_.lk_levels, options_.lk_levels_predicted + extra_levels_);
+  return std::min(options_.lk_levels, options_.lk_levels_predicted + extra);
 }
 
 double TrackManager::EnsureLevels(std::vector<cv::Mat>* pyramid, int levels) const {
@@ -299,10 +299,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
   // lk_levels: two of four levels, about 90 % of the cost, and the same
   // count every frame, so that its buffers are reused.
   const cv::Size win(options_.lk_window, options_.lk_window);
-  const int build_levels =
-      options_.predict_motion && last_registered_ && options_.lk_levels_predicted >= 0
-          ? std::min(options_.lk_levels, std::max(StartLevels(), options_.lk_levels_predicted + 1))
-          : options_.lk_levels;
+  const int build_levels = PredictedLevels(1);  // extra_levels_ is 0 or 1
   corners_.PrepareResponse(gray, [&] {
     Stopwatch pyramid_watch;
     cv::buildOpticalFlowPyramid(gray, pyr_curr_, win, build_levels, true, cv::BORDER_REFLECT_101,
@@ -333,7 +330,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     // With a prediction, KLT first searches only the top lk_levels_predicted
     // levels' worth of displacement; a frame that does not register that way
     // is tracked again from the prediction with all lk_levels.
-    int levels = StartLevels();
+    int levels = PredictedLevels(extra_levels_);
     timings_.lk_levels = levels;
     const float max_x = static_cast<float>(size_.width - 1);
     const float max_y = static_cast<float>(size_.height - 1);

@@ -2,10 +2,10 @@
 // items 2.1-2.3).
 //
 // Per frame t: the image pyramid (with Scharr derivatives) is built once and
-// reused for forward (t-1 -> t) and backward (t -> t-1) pyramidal KLT; it
-// holds the levels the KLT passes use (coarser ones are added when a pass
-// needs them) and is built on one worker while the others compute the
-// frame's corner response. The
+// reused for forward (t-1 -> t) and backward (t -> t-1) pyramidal KLT; from
+// a prediction it holds only the levels the predicted passes use (coarser
+// ones are added when a pass needs them), and it is built on the calling
+// thread while a worker computes the frame's corner response. The
 // forward tracks that converge and stay inside the image give
 // H_curr_from_prev (homography_estimator.h, robust to the few bad tracks).
 // The backward check (forward-backward error at most max_fb_error_px) then
@@ -143,9 +143,9 @@ class TrackManager {
   // Up to `budget` corners at DenseMinDistance() in the tiles around the
   // dense hints, appended to fresh_.
   void DetectDense(const cv::Mat& gray, const RegistrationResult& result, int budget);
-  // Levels the next KLT pass starts with: lk_levels, or from a prediction
-  // lk_levels_predicted plus extra_levels_.
-  int StartLevels() const;
+  // Pyramid levels of a KLT pass of this frame: lk_levels, or from a
+  // prediction lk_levels_predicted plus `extra` (at most lk_levels).
+  int PredictedLevels(int extra) const;
   // Builds the levels of `pyramid` above its full-resolution image up to
   // `levels` if it has fewer; returns the milliseconds that took.
   double EnsureLevels(std::vector<cv::Mat>* pyramid, int levels) const;
@@ -165,8 +165,9 @@ class TrackManager {
   std::vector<double> prediction_errors_;
   int64_t next_id_ = 0;
   // Image pyramids (with derivatives) of the previous and current frame,
-  // swapped each frame. A frame's pyramid holds the levels its KLT passes
-  // needed; coarser ones are built only when a later pass needs them.
+  // swapped each frame. From a prediction a frame's pyramid holds
+  // PredictedLevels(1) levels; coarser ones are built only when a pass needs
+  // them (EnsureLevels).
   std::vector<cv::Mat> pyr_prev_, pyr_curr_;
   // Track state (structure of arrays, index = track).
   std::vector<int64_t> ids_;

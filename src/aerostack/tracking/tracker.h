@@ -154,6 +154,13 @@ struct TrackingOptions {
 
   void DescribeFields(OptionSet* set);
   void Check() const;
+  // These options for an output that is the tracks (--tracks-only) or every
+  // detection: filtered_boxes applies to the tracks only.
+  TrackingOptions ForOutput(bool tracks_only) const {
+    TrackingOptions o = *this;
+    o.filtered_boxes = filtered_boxes && tracks_only;
+    return o;
+  }
 };
 
 // One frame's camera motion and time, from the pipeline's FrameResult.
