@@ -56,6 +56,18 @@ void SegmentationOptions::DescribeFields(OptionSet* set) {
            Range{0.0, 1000.0});
   set->Add("max_long_side_m", &max_long_side_m, "maximum long side of a blob box, m",
            Range{0.0, 1e4});
+  set->Add("split_closing_px", &split_closing_px,
+           "closing of an oversized blob's own foreground that may split it into vehicles, px "
+           "(odd; 0 = no splitting)",
+           Range{0, 31});
+  set->Add("split_length_m", &split_length_m,
+           "a blob longer than this along the motion is tried for splitting, m", Range{0.0, 1e3});
+  set->Add("split_width_m", &split_width_m,
+           "a blob wider than this across the motion is tried for splitting, m", Range{0.0, 1e3});
+  set->Add("part_min_length_m", &part_min_length_m,
+           "minimum length along the motion of each part of a split blob, m", Range{0.0, 1e3});
+  set->Add("part_min_width_m", &part_min_width_m,
+           "minimum width across the motion of each part of a split blob, m", Range{0.0, 1e3});
   set->Add("box_inset_px", &box_inset_px,
            "blob boxes are shrunk by this much on each side (edge responses straddle the edge), px",
            Range{0.0, 10.0});
@@ -69,6 +81,8 @@ void SegmentationOptions::Check() const {
               "must be odd");
   CheckOption(closing_length_px == 0 || closing_length_px % 2 == 1, kSection, "closing_length_px",
               closing_length_px, "must be odd or 0");
+  CheckOption(split_closing_px == 0 || split_closing_px % 2 == 1, kSection, "split_closing_px",
+              split_closing_px, "must be odd or 0");
   CheckOption(min_long_side_m >= min_short_side_m, kSection, "min_long_side_m", min_long_side_m,
               "must be >= segmentation.min_short_side_m");
   CheckOption(max_long_side_m >= min_long_side_m, kSection, "max_long_side_m", max_long_side_m,
@@ -88,8 +102,9 @@ struct Workspace {
   cv::Mat foreground;
   cv::Mat closed;
   cv::Mat labels, stats, centroids;
+  cv::Mat part, part_closed, part_labels, part_stats, part_centroids;  // blob splitting
   std::vector<float> values;
-  std::vector<double> label_sum;
+  std::vector<double> label_sum, part_sum;
 };
 
 Workspace& ThreadWorkspace() {
@@ -156,6 +171,32 @@ int MorphShape(ClosingShape shape) {
   return cv::MORPH_CROSS;
 }
 
+// The components of blob `label`'s own (unclosed) foreground inside `box`
+// after a closing with a split_closing_px square, restricted to the blob,
+// into ws->part_labels / part_stats (box coordinates). False when the blob
+// is a single component.
+bool SplitBlob(const SegmentationOptions& o, int label, const cv::Rect& box, Workspace* ws) {
+  ws->part.create(box.size(), CV_8UC1);
+  for (int y = 0; y < box.height; ++y) {
+    const int* l = ws->labels.ptr<int>(box.y + y) + box.x;
+    const uint8_t* f = ws->foreground.ptr<uint8_t>(box.y + y) + box.x;
+    uint8_t* p = ws->part.ptr<uint8_t>(y);
+    for (int x = 0; x < box.width; ++x) p[x] = (l[x] == label && f[x]) ? 255 : 0;
+  }
+  const cv::Mat element =
+      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(o.split_closing_px, o.split_closing_px));
+  cv::morphologyEx(ws->part, ws->part_closed, cv::MORPH_CLOSE, element, cv::Point(-1, -1), 1,
+                   cv::BORDER_CONSTANT, cv::Scalar(0));
+  for (int y = 0; y < box.height; ++y) {
+    const int* l = ws->labels.ptr<int>(box.y + y) + box.x;
+    uint8_t* p = ws->part_closed.ptr<uint8_t>(y);
+    for (int x = 0; x < box.width; ++x) p[x] = l[x] == label ? p[x] : 0;
+  }
+  const int n = cv::connectedComponentsWithStats(ws->part_closed, ws->part_labels, ws->part_stats,
+                                                 ws->part_centroids, 8, CV_32S);
+  return n > 2;
+}
+
 }  // namespace
 
 void SegmentForeground(const SegmentationOptions& options, const SearchPatch& patch,
@@ -197,23 +238,62 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
   const double min_long_px = options.min_long_side_m / g - kSlack;
   const double max_long_px = options.max_long_side_m / g + kSlack;
   const double max_aspect = patch.source == "stack" ? options.max_stack_aspect_ratio : 0.0;
-  for (int label = 1; label < n_labels; ++label) {
-    const int* s = ws.stats.ptr<int>(label);
-    const int w = s[cv::CC_STAT_WIDTH], h = s[cv::CC_STAT_HEIGHT], area = s[cv::CC_STAT_AREA];
+  const auto passes = [&](int w, int h, int area) {
     const int short_side = std::min(w, h), long_side = std::max(w, h);
-    if (area < min_area_px || short_side < min_short_px || long_side < min_long_px ||
-        long_side > max_long_px || (max_aspect > 0 && long_side > max_aspect * short_side)) {
-      continue;
-    }
+    return area >= min_area_px && short_side >= min_short_px && long_side >= min_long_px &&
+           long_side <= max_long_px && !(max_aspect > 0 && long_side > max_aspect * short_side);
+  };
+  const auto add = [&](int left, int top, int w, int h, int area, double magnitude_sum) {
     Blob blob;
     // The inset never shrinks a side below one pixel.
     const double inset_x = std::min(options.box_inset_px, 0.5 * (w - 1));
     const double inset_y = std::min(options.box_inset_px, 0.5 * (h - 1));
-    blob.box = Box{s[cv::CC_STAT_LEFT] + inset_x, s[cv::CC_STAT_TOP] + inset_y, w - 2 * inset_x,
-                   h - 2 * inset_y};
+    blob.box = Box{left + inset_x, top + inset_y, w - 2 * inset_x, h - 2 * inset_y};
     blob.area_px = area;
-    blob.mean_magnitude = ws.label_sum[label] / area;
+    blob.mean_magnitude = magnitude_sum / area;
     blobs->push_back(blob);
+  };
+  // Upright patch: rows run along the motion, columns across it.
+  const bool split = options.split_closing_px > 0;
+  const double split_length_px = options.split_length_m / g;
+  const double split_width_px = options.split_width_m / g;
+  const double part_length_px = options.part_min_length_m / g - kSlack;
+  const double part_width_px = options.part_min_width_m / g - kSlack;
+  for (int label = 1; label < n_labels; ++label) {
+    const int* s = ws.stats.ptr<int>(label);
+    const int left = s[cv::CC_STAT_LEFT], top = s[cv::CC_STAT_TOP];
+    const int w = s[cv::CC_STAT_WIDTH], h = s[cv::CC_STAT_HEIGHT], area = s[cv::CC_STAT_AREA];
+    if (!passes(w, h, area)) continue;
+    if (split && (h > split_length_px || w > split_width_px) &&
+        SplitBlob(options, label, cv::Rect(left, top, w, h), &ws)) {
+      // The parts: components of the blob's own foreground after the small
+      // closing; each one a vehicle's size.
+      const int parts = ws.part_stats.rows;
+      int kept = 0;
+      for (int k = 1; k < parts; ++k) {
+        const int* p = ws.part_stats.ptr<int>(k);
+        kept += passes(p[cv::CC_STAT_WIDTH], p[cv::CC_STAT_HEIGHT], p[cv::CC_STAT_AREA]) &&
+                p[cv::CC_STAT_HEIGHT] >= part_length_px && p[cv::CC_STAT_WIDTH] >= part_width_px;
+      }
+      if (kept >= 2) {
+        ws.part_sum.assign(parts, 0.0);
+        for (int y = 0; y < h; ++y) {
+          const int* l = ws.part_labels.ptr<int>(y);
+          const float* m = ws.magnitude.ptr<float>(top + y) + left;
+          for (int x = 0; x < w; ++x) ws.part_sum[l[x]] += m[x];
+        }
+        for (int k = 1; k < parts; ++k) {
+          const int* p = ws.part_stats.ptr<int>(k);
+          const int pw = p[cv::CC_STAT_WIDTH], ph = p[cv::CC_STAT_HEIGHT];
+          if (passes(pw, ph, p[cv::CC_STAT_AREA]) && ph >= part_length_px && pw >= part_width_px) {
+            add(left + p[cv::CC_STAT_LEFT], top + p[cv::CC_STAT_TOP], pw, ph, p[cv::CC_STAT_AREA],
+                ws.part_sum[k]);
+          }
+        }
+        continue;
+      }
+    }
+    add(left, top, w, h, area, ws.label_sum[label]);
   }
 }
 

@@ -84,6 +84,23 @@ struct SegmentationOptions {
   // side. 0 keeps the raw box: an inset of 1 px raises the mean IoU but
   // loses partial blobs below IoU 0.1 (bench/segmentation_bench.cc).
   double box_inset_px = 0.0;
+  // Splitting of blobs that hold several vehicles [GUESS]. The closing that
+  // joins a car's halves also joins cars queued one behind the other or side
+  // by side in neighbouring lanes. A blob longer along the motion than
+  // split_length_m or wider across it than split_width_m is closed again
+  // from its own foreground with a split_closing_px square; when that leaves
+  // two or more parts of at least part_min_length_m x part_min_width_m each
+  // (a car, not a car's front or rear half), each part is a detection.
+  // A bus keeps its sides joined and stays one blob; a part must be longer
+  // than the halves of a 6 m car with their edge rings (3.3 m at 0.3 m/px).
+  // UAVDT M0703 / M1303, median stacking: f 0.839 / 0.744 against 0.814 /
+  // 0.700, merged boxes 653 / 1,722 against 1,261 / 2,135; simulator presets
+  // (seeds 1-10) -0.003 to +0.018 (docs/measurements.md). 0 = no splitting.
+  int split_closing_px = 3;
+  double split_length_m = 7.0;
+  double split_width_m = 2.7;
+  double part_min_length_m = 3.5;
+  double part_min_width_m = 1.2;
 
   void DescribeFields(OptionSet* set);
   void Check() const;

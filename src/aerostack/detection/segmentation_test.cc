@@ -309,6 +309,40 @@ TEST(Segmentation, DefaultClosingJoinsTheHalvesOfACar) {
   for (const ScoredBox& b : boxes) EXPECT_LT(IoU(car, b.box), 0.45);
 }
 
+// Two cars (3 x 6 m at 0.3 m/px) beside each other and two queued one behind
+// the other, their CLBP rings 4 px apart: the 7x7 closing joins each pair
+// into one blob. The split closes each oversized blob's own foreground
+// with 3x3 and gives one box per car; a bus (3.3 x 15 m), whose outline is
+// one ring, stays one box, and so do the two halves of a car.
+TEST(Segmentation, SplitGivesOneBoxPerCarOfAJoinedPair) {
+  struct Case {
+    std::vector<std::pair<cv::Rect, int>> vehicles;
+    cv::Size size;
+  };
+  const std::vector<Case> pairs = {
+      {{{cv::Rect(6, 14, 10, 20), 210}, {cv::Rect(24, 14, 10, 20), 200}}, {40, 48}},
+      {{{cv::Rect(7, 8, 10, 20), 200}, {cv::Rect(7, 36, 10, 20), 215}}, {32, 64}},
+  };
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const SyntheticRoi roi = MakeSyntheticRoi(20 + i, pairs[i].vehicles, pairs[i].size);
+    SegmentationOptions o;
+    o.split_closing_px = 0;
+    std::vector<ScoredBox> joined;
+    Segmenter(o).Detect(roi.patch, &joined);
+    ASSERT_EQ(joined.size(), 1u) << "pair " << i;
+    for (const Box& car : roi.vehicles) EXPECT_LT(IoU(car, joined[0].box), 0.5) << "pair " << i;
+    std::vector<ScoredBox> split;
+    Segmenter(SegmentationOptions()).Detect(roi.patch, &split);
+    ASSERT_EQ(split.size(), 2u) << "pair " << i;
+    for (const Box& car : roi.vehicles) EXPECT_GE(BestIoU(car, split), 0.55) << "pair " << i;
+  }
+  const SyntheticRoi bus = MakeSyntheticRoi(30, {{cv::Rect(7, 10, 11, 50), 200}}, {26, 72});
+  std::vector<ScoredBox> boxes;
+  Segmenter(SegmentationOptions()).Detect(bus.patch, &boxes);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_GE(IoU(bus.vehicles[0], boxes[0].box), 0.6);
+}
+
 TEST(Segmentation, BlankPatchGivesNoBlobs) {
   SegmentationOptions o;
   const Segmenter segmenter(o);
