@@ -269,12 +269,12 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
       // The parts: components of the blob's own foreground after the small
       // closing; each one a vehicle's size.
       const int parts = ws.part_stats.rows;
+      const auto is_part = [&](const int* p) {
+        return passes(p[cv::CC_STAT_WIDTH], p[cv::CC_STAT_HEIGHT], p[cv::CC_STAT_AREA]) &&
+               p[cv::CC_STAT_HEIGHT] >= part_length_px && p[cv::CC_STAT_WIDTH] >= part_width_px;
+      };
       int kept = 0;
-      for (int k = 1; k < parts; ++k) {
-        const int* p = ws.part_stats.ptr<int>(k);
-        kept += passes(p[cv::CC_STAT_WIDTH], p[cv::CC_STAT_HEIGHT], p[cv::CC_STAT_AREA]) &&
-                p[cv::CC_STAT_HEIGHT] >= part_length_px && p[cv::CC_STAT_WIDTH] >= part_width_px;
-      }
+      for (int k = 1; k < parts; ++k) kept += is_part(ws.part_stats.ptr<int>(k));
       if (kept >= 2) {
         ws.part_sum.assign(parts, 0.0);
         for (int y = 0; y < h; ++y) {
@@ -284,11 +284,9 @@ void SegmentBlobs(const SegmentationOptions& options, const SearchPatch& patch,
         }
         for (int k = 1; k < parts; ++k) {
           const int* p = ws.part_stats.ptr<int>(k);
-          const int pw = p[cv::CC_STAT_WIDTH], ph = p[cv::CC_STAT_HEIGHT];
-          if (passes(pw, ph, p[cv::CC_STAT_AREA]) && ph >= part_length_px && pw >= part_width_px) {
-            add(left + p[cv::CC_STAT_LEFT], top + p[cv::CC_STAT_TOP], pw, ph, p[cv::CC_STAT_AREA],
-                ws.part_sum[k]);
-          }
+          if (!is_part(p)) continue;
+          add(left + p[cv::CC_STAT_LEFT], top + p[cv::CC_STAT_TOP], p[cv::CC_STAT_WIDTH],
+              p[cv::CC_STAT_HEIGHT], p[cv::CC_STAT_AREA], ws.part_sum[k]);
         }
         continue;
       }
