@@ -102,7 +102,9 @@ struct Workspace {
   cv::Mat foreground;
   cv::Mat closed;
   cv::Mat labels, stats, centroids;
-  cv::Mat part, part_closed, part_labels, part_stats, part_centroids;  // blob splitting
+  // Blob splitting: the blob's own foreground, closed, its components, and
+  // the closing's element (rebuilt only when split_closing_px changes).
+  cv::Mat part, part_closed, part_labels, part_stats, part_centroids, split_element;
   std::vector<float> values;
   std::vector<double> label_sum, part_sum;
 };
@@ -183,10 +185,12 @@ bool SplitBlob(const SegmentationOptions& o, int label, const cv::Rect& box, Wor
     uint8_t* p = ws->part.ptr<uint8_t>(y);
     for (int x = 0; x < box.width; ++x) p[x] = (l[x] == label && f[x]) ? 255 : 0;
   }
-  const cv::Mat element =
-      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(o.split_closing_px, o.split_closing_px));
-  cv::morphologyEx(ws->part, ws->part_closed, cv::MORPH_CLOSE, element, cv::Point(-1, -1), 1,
-                   cv::BORDER_CONSTANT, cv::Scalar(0));
+  if (ws->split_element.rows != o.split_closing_px) {
+    ws->split_element =
+        cv::getStructuringElement(cv::MORPH_RECT, cv::Size(o.split_closing_px, o.split_closing_px));
+  }
+  cv::morphologyEx(ws->part, ws->part_closed, cv::MORPH_CLOSE, ws->split_element, cv::Point(-1, -1),
+                   1, cv::BORDER_CONSTANT, cv::Scalar(0));
   for (int y = 0; y < box.height; ++y) {
     const int* l = ws->labels.ptr<int>(box.y + y) + box.x;
     uint8_t* p = ws->part_closed.ptr<uint8_t>(y);

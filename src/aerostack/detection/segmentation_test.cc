@@ -313,7 +313,7 @@ TEST(Segmentation, DefaultClosingJoinsTheHalvesOfACar) {
 // the other, their CLBP rings 4 px apart: the 7x7 closing joins each pair
 // into one blob. The split closes each oversized blob's own foreground
 // with 3x3 and gives one box per car; a bus (3.3 x 15 m), whose outline is
-// one ring, stays one box, and so do the two halves of a car.
+// one ring, stays one box (a car's two halves: DefaultClosingJoinsTheHalvesOfACar).
 TEST(Segmentation, SplitGivesOneBoxPerCarOfAJoinedPair) {
   struct Case {
     std::vector<std::pair<cv::Rect, int>> vehicles;

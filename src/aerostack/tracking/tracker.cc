@@ -317,11 +317,8 @@ void Tracker::Update(const TrackerFrame& frame, std::vector<Detection>* detectio
     }
     if (t.id >= 0) {
       d.id = t.id;
-      if (options_.filtered_boxes && t.hits >= 2) {
-        const cv::Point2d c = t.filter.position();
-        d.box = Box{c.x - 0.5 * t.w, c.y - 0.5 * t.h, t.w, t.h};
-      }
       if (t.hits >= 2) {
+        if (options_.filtered_boxes) d.box = Box{pos.x - 0.5 * t.w, pos.y - 0.5 * t.h, t.w, t.h};
         const cv::Point2d v = t.filter.velocity();
         const double speed = std::hypot(v.x, v.y) * speed_scale;
         if (t.hits >= options_.confirm_hits) t.max_speed_kmh = std::max(t.max_speed_kmh, speed);

@@ -349,8 +349,6 @@ TEST(Tracker, MeanSpeedLeavesOutTheBoxesCutByTheImageBorder) {
   EXPECT_GT(unknown.mean_speed_kmh, 35.0);
 }
 
-// Vehicles pass through the view for a long flight: finished tracks leave
-// the tracker, so the live set stays as small as the traffic in view.
 // With filtered_boxes a confirmed track's detections take the filter's
 // centre: under 1.5 px of centre noise, a moving camera and yaw, those
 // centres lie closer to the vehicles' true ones than the detector's, and
@@ -387,6 +385,8 @@ TEST(Tracker, FilteredBoxesLieCloserToTheVehicles) {
   EXPECT_NEAR(w_filtered, 12.0, 1e-9);
 }
 
+// Vehicles pass through the view for a long flight: finished tracks leave
+// the tracker, so the live set stays as small as the traffic in view.
 TEST(Tracker, MemoryStaysBoundedOnLongFlights) {
   Tracker tracker(TrackingOptions{}, kGsd, kFps);
   std::vector<TrackSummary> finished;
