@@ -23,6 +23,7 @@
 #include "aerostack/detection/vehicle_detector.h"
 #include "aerostack/io/frame_source.h"
 #include "aerostack/util/timer.h"
+#include "report_errors.h"
 
 namespace fs = std::filesystem;
 using namespace aerostack;
@@ -61,7 +62,7 @@ double Run(const VehicleDetector& d, const std::vector<SearchPatch>& patches, in
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int Run(int argc, char** argv) {
   CLI::App app("Vehicle detector benchmark");
   std::string drone_dir = "../shared/data/drone_vehicles", model_path;
   int repeat = 3;
@@ -141,3 +142,5 @@ int main(int argc, char** argv) {
       1, ms, ms / patches.size(), windows / (ms / 1000), boxes);
   return 0;
 }
+
+int main(int argc, char** argv) { return RunReportingErrors(Run, argc, argv); }

@@ -28,6 +28,7 @@
 #include "aerostack/pipeline/pipeline.h"
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/timer.h"
+#include "report_errors.h"
 
 namespace aerostack {
 namespace {
@@ -240,4 +241,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 }  // namespace aerostack
 
-int main(int argc, char** argv) { return aerostack::Run(argc, argv); }
+int main(int argc, char** argv) {
+  return aerostack::RunReportingErrors(aerostack::Run, argc, argv);
+}

@@ -17,6 +17,7 @@
 #include "aerostack/pipeline/gsd_estimate.h"
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/timer.h"
+#include "report_errors.h"
 
 namespace aerostack {
 namespace {
@@ -92,4 +93,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 }  // namespace aerostack
 
-int main(int argc, char** argv) { return aerostack::Run(argc, argv); }
+int main(int argc, char** argv) {
+  return aerostack::RunReportingErrors(aerostack::Run, argc, argv);
+}

@@ -18,6 +18,7 @@
 #include "aerostack/testing/motion_acceptance.h"
 #include "aerostack/util/error.h"
 #include "aerostack/util/options.h"
+#include "report_errors.h"
 
 namespace aerostack {
 namespace {
@@ -65,10 +66,5 @@ int Main(int argc, char** argv) {
 }  // namespace aerostack
 
 int main(int argc, char** argv) {
-  try {
-    return aerostack::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return aerostack::RunReportingErrors(aerostack::Main, argc, argv);
 }

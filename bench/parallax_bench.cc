@@ -30,6 +30,7 @@
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/options.h"
 #include "aerostack/util/timer.h"
+#include "report_errors.h"
 
 namespace aerostack {
 namespace {
@@ -177,10 +178,5 @@ int Run(int argc, char** argv) {
 }  // namespace aerostack
 
 int main(int argc, char** argv) {
-  try {
-    return aerostack::Run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return aerostack::RunReportingErrors(aerostack::Run, argc, argv);
 }

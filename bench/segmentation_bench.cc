@@ -31,6 +31,7 @@
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/testing/simulated_rois.h"
 #include "aerostack/util/timer.h"
+#include "report_errors.h"
 
 namespace aerostack {
 namespace {
@@ -173,4 +174,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace aerostack
 
-int main(int argc, char** argv) { return aerostack::Main(argc, argv); }
+int main(int argc, char** argv) {
+  return aerostack::RunReportingErrors(aerostack::Main, argc, argv);
+}

@@ -33,6 +33,7 @@
 #include "aerostack/pipeline/runner.h"
 #include "aerostack/simulation/simulator.h"
 #include "aerostack/util/timer.h"
+#include "report_errors.h"
 
 namespace aerostack {
 namespace {
@@ -289,4 +290,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace aerostack
 
-int main(int argc, char** argv) { return aerostack::Main(argc, argv); }
+int main(int argc, char** argv) {
+  return aerostack::RunReportingErrors(aerostack::Main, argc, argv);
+}

@@ -47,6 +47,7 @@
 #include "aerostack/stacking/temporal_median.h"
 #include "aerostack/testing/motion_frames.h"
 #include "aerostack/util/timer.h"
+#include "report_errors.h"
 
 namespace aerostack {
 namespace {
@@ -361,4 +362,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace aerostack
 
-int main(int argc, char** argv) { return aerostack::Main(argc, argv); }
+int main(int argc, char** argv) {
+  return aerostack::RunReportingErrors(aerostack::Main, argc, argv);
+}

@@ -36,11 +36,17 @@ AtomicOutputFile::AtomicOutputFile(std::string path) : path_(std::move(path)) {
 }
 
 AtomicOutputFile::~AtomicOutputFile() {
-  if (file_ != nullptr) std::fclose(file_);
+  if (file_ == nullptr) return;
+  std::fclose(file_);
+  if (!written_) {
+    std::error_code ec;
+    fs::remove(partial_path(), ec);  // best effort: a destructor does not throw
+  }
 }
 
 void AtomicOutputFile::Write(std::string_view text) {
   AEROSTACK_CHECK(file_ != nullptr);
+  written_ = written_ || !text.empty();
   if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) {
     throw Error(path_ + ": write failed: " + std::strerror(errno));
   }

@@ -3,7 +3,9 @@
 // Data goes to "<path>.partial" and is flushed after every Flush() (the CLI
 // flushes after every finished frame), so an interrupted or crashed run keeps
 // every finished frame in the partial file. Commit() renames it to <path>;
-// a run stopped by SIGINT/SIGTERM commits what it has.
+// a run stopped by SIGINT/SIGTERM commits what it has. A file destroyed
+// before anything was written to it (a run that failed while setting up)
+// leaves nothing behind: there is nothing to keep.
 #pragma once
 
 #include <cstdio>
@@ -17,7 +19,9 @@ class AtomicOutputFile {
   // Throws aerostack::Error if the file cannot be created (checked before any
   // processing starts, so a bad output path fails at once).
   explicit AtomicOutputFile(std::string path);
-  ~AtomicOutputFile();  // leaves the .partial file if not committed
+  // Leaves the .partial file if not committed and written to; removes it if
+  // nothing was written.
+  ~AtomicOutputFile();
   AtomicOutputFile(const AtomicOutputFile&) = delete;
   AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
 
@@ -34,6 +38,7 @@ class AtomicOutputFile {
   std::string path_;
   std::FILE* file_ = nullptr;
   bool committed_ = false;
+  bool written_ = false;  // any Write() with data
 };
 
 // Writes a whole file atomically (temp + rename). Throws aerostack::Error.

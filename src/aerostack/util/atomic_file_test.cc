@@ -33,6 +33,27 @@ TEST(AtomicOutputFile, PartialHoldsFlushedDataUntilCommit) {
   EXPECT_FALSE(std::filesystem::exists(path + ".partial"));
 }
 
+// A run that fails before its first output (a missing model, a bad option
+// found after the outputs were opened) leaves no empty partial file; one
+// that fails after writing keeps what it wrote.
+TEST(AtomicOutputFile, UncommittedFileIsKeptOnlyWithData) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string empty = dir + "/empty.csv", data = dir + "/data.csv";
+  {
+    AtomicOutputFile f(empty);
+    EXPECT_TRUE(std::filesystem::exists(f.partial_path()));
+    f.Write("");
+  }
+  EXPECT_FALSE(std::filesystem::exists(empty + ".partial"));
+  EXPECT_FALSE(std::filesystem::exists(empty));
+  {
+    AtomicOutputFile f(data);
+    f.Write("a\n");
+  }
+  EXPECT_EQ(ReadAll(data + ".partial"), "a\n");
+  EXPECT_FALSE(std::filesystem::exists(data));
+}
+
 TEST(AtomicOutputFile, BadDirectoryFailsAtOnce) {
   EXPECT_THROW(AtomicOutputFile("/nonexistent_dir_xyz/out.csv"), Error);
   const std::string dir = testing::MakeTempDir();
