@@ -213,6 +213,7 @@ void RunDetector(const std::vector<SceneFrame>& frames, bool has_truth,
     means.Add("(pyramid, within corner_resp)", r.pyramid_ms);
     means.Add("lk_fwd", r.lk_forward_ms);
     means.Add("lk_bwd", r.lk_backward_ms);
+    means.Add("(lk_bwd every k-th, within homography)", r.lk_backward_beside_ms);
     means.Add("homography", r.homography_ms);
     means.Add("corner_resp", r.corners.response_ms);
     means.Add("corner_select", r.corners.select_ms);

@@ -1,6 +1,7 @@
 #include "aerostack/registration/track_manager.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -262,6 +263,25 @@ void TrackManager::StartTracks() {
   }
 }
 
+bool TrackManager::CheckedWhateverTheFit(int i) const {
+  const int k = options_.fb_check_subsample;
+  return k <= 1 || (ids_[i] + frame_count_) % k == 0;
+}
+
+void TrackManager::BackwardKlt(int begin, int end, int levels) {
+  if (begin >= end) return;
+  const cv::Size win(options_.lk_window, options_.lk_window);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  options_.lk_iterations, options_.lk_epsilon);
+  const int n = end - begin;
+  // Headers over the slices: calcOpticalFlowPyrLK writes into them in place.
+  const cv::Mat curr(n, 1, CV_32FC2, early_curr_.data() + begin);
+  cv::Mat back(n, 1, CV_32FC2, early_back_.data() + begin);
+  cv::Mat status(n, 1, CV_8UC1, early_status_.data() + begin);
+  cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, curr, back, status, cv::noArray(), win, levels,
+                           criteria, cv::OPTFLOW_USE_INITIAL_FLOW, options_.lk_min_eigen);
+}
+
 int TrackManager::PredictedLevels(int extra) const {
   const bool predict = options_.predict_motion && last_registered_;
   if (!predict || options_.lk_levels_predicted < 0) return options_.lk_levels;
@@ -358,7 +378,40 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
         good_prev_.push_back(prev_pts_[i]);
         good_curr_.push_back(p);
       }
-      est = FitHomography();
+      // The tracks the backward check takes whatever the fit gives (every
+      // one with fb_check_subsample <= 1, else every k-th) are checked
+      // beside the fit, a serial step; KLT tracks each point on its own, so
+      // the split changes no result.
+      early_prev_.clear();
+      early_curr_.clear();
+      for (int j = 0; j < static_cast<int>(good_index_.size()); ++j) {
+        if (!CheckedWhateverTheFit(good_index_[j])) continue;
+        early_prev_.push_back(good_prev_[j]);
+        early_curr_.push_back(good_curr_[j]);
+      }
+      early_back_ = early_prev_;
+      early_status_.resize(early_curr_.size());
+      // A worker takes chunks of them while the caller fits, then the caller
+      // takes what is left.
+      const int early_n = static_cast<int>(early_curr_.size());
+      const int chunks = (early_n + kBackwardChunk - 1) / kBackwardChunk;
+      std::atomic<int> next_chunk{0};
+      std::atomic<double> early_ms{0};
+      const auto check_chunks = [&] {
+        Stopwatch early_watch;
+        for (int c; (c = next_chunk.fetch_add(1)) < chunks;) {
+          const int begin = c * kBackwardChunk, end = std::min(early_n, begin + kBackwardChunk);
+          BackwardKlt(begin, end, levels);
+        }
+        early_ms.fetch_add(early_watch.ElapsedMs());
+      };
+      RunSideBySide(
+          [&] {
+            est = FitHomography();
+            check_chunks();
+          },
+          check_chunks);
+      timings_.lk_backward_beside_ms = early_ms.load();
       timings_.homography_ms += watch.ElapsedMs();
       if (est.success) extra_levels_ = PredictionMissed() ? 1 : 0;
       if (est.success || levels >= options_.lk_levels) break;
@@ -371,18 +424,18 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     // fb_check_subsample = k > 1 only on the tracks that could become motion
     // vectors (residual against the chained homography at least
     // fb_candidate_residual_px over 1, 5 or all kept frames, or not an
-    // inlier) plus every k-th other track.
+    // inlier) plus every k-th other track. The every-k-th ones were checked
+    // beside the fit; the others follow here.
     watch.Restart();
     const int m0 = static_cast<int>(good_index_.size());
     good_inlier_.resize(m0, 0);
     check_.assign(m0, 1);
     if (est.success && options_.fb_check_subsample > 1) {
-      const int k_sub = options_.fb_check_subsample;
       const double r2 = options_.fb_candidate_residual_px * options_.fb_candidate_residual_px;
       const int depth_max = std::min(chain_depth_ + 1, hist_len_ - 1);
       for (int j = 0; j < m0; ++j) {
         const int i = good_index_[j];
-        if (!good_inlier_[j] || (ids_[i] + frame_count_) % k_sub == 0) continue;
+        if (!good_inlier_[j] || CheckedWhateverTheFit(i)) continue;
         const cv::Point2d now(good_curr_[j]);
         bool candidate = false;
         for (int depth : {1, 5, depth_max}) {
@@ -398,7 +451,7 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
     check_prev_.clear();
     check_curr_.clear();
     for (int j = 0; j < m0; ++j) {
-      if (!check_[j]) continue;
+      if (!check_[j] || CheckedWhateverTheFit(good_index_[j])) continue;
       check_prev_.push_back(good_prev_[j]);
       check_curr_.push_back(good_curr_[j]);
     }
@@ -409,18 +462,26 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
                                cv::OPTFLOW_USE_INITIAL_FLOW, options_.lk_min_eigen);
     }
     timings_.lk_backward_ms = watch.ElapsedMs();
-    timings_.backward_checked = static_cast<int>(check_curr_.size());
+    timings_.backward_checked = static_cast<int>(check_curr_.size() + early_curr_.size());
 
     // Drop the tracks that fail the forward-backward check.
     watch.Restart();
     const float max_fb2 = static_cast<float>(options_.max_fb_error_px * options_.max_fb_error_px);
     int kept = 0, dropped_inliers = 0;
-    for (int j = 0, c = 0; j < m0; ++j) {
+    for (int j = 0, c = 0, e = 0; j < m0; ++j) {
       if (check_[j]) {
-        const cv::Point2f d = back_pts_[c] - check_prev_[c];
-        const bool ok = back_status_[c] && d.x * d.x + d.y * d.y <= max_fb2;
-        ++c;
-        if (!ok) {
+        bool returned;  // status and the distance back
+        cv::Point2f d;
+        if (CheckedWhateverTheFit(good_index_[j])) {
+          returned = early_status_[e] != 0;
+          d = early_back_[e] - early_prev_[e];
+          ++e;
+        } else {
+          returned = back_status_[c] != 0;
+          d = back_pts_[c] - check_prev_[c];
+          ++c;
+        }
+        if (!(returned && d.x * d.x + d.y * d.y <= max_fb2)) {
           dropped_inliers += good_inlier_[j] != 0;
           continue;
         }

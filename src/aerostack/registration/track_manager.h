@@ -49,7 +49,10 @@ struct RegistrationTimings {
   // overlaps corners.response_ms, which is the wall time of both.
   double pyramid_ms = 0;
   double lk_forward_ms = 0;
-  double lk_backward_ms = 0;
+  double lk_backward_ms = 0;  // the backward check after the fit
+  // The backward check of the tracks it takes whatever the fit gives, run
+  // beside the fit: overlaps homography_ms, which is the wall time of both.
+  double lk_backward_beside_ms = 0;
   double homography_ms = 0;
   double detect_ms = 0;  // new corners (select, subpix, dense) beside the ground-plane test
   CornerTimings corners;
@@ -143,6 +146,18 @@ class TrackManager {
   // Up to `budget` corners at DenseMinDistance() in the tiles around the
   // dense hints, appended to fresh_.
   void DetectDense(const cv::Mat& gray, const RegistrationResult& result, int budget);
+  // True if track i gets the backward check whatever the fit gives: every
+  // track with fb_check_subsample <= 1, else every k-th, in turn.
+  bool CheckedWhateverTheFit(int i) const;
+  // Backward KLT of early_curr_[begin, end) to the previous frame, from
+  // early_back_ (the forward pass's start) into early_back_ and
+  // early_status_; `levels` as the forward pass's. Slices apart may run on
+  // two threads at once.
+  void BackwardKlt(int begin, int end, int levels);
+  // Tracks per slice of the backward check beside the fit: small enough
+  // that the two threads end together, large enough that each KLT call's
+  // set-up is a small part of it [GUESS: 256, a few slices per thread].
+  static constexpr int kBackwardChunk = 256;
   // Pyramid levels of a KLT pass of this frame: lk_levels, or from a
   // prediction lk_levels_predicted plus `extra` (at most lk_levels).
   int PredictedLevels(int extra) const;
@@ -181,6 +196,9 @@ class TrackManager {
   std::vector<cv::Point2f> prev_pts_, fwd_pts_, back_pts_, good_prev_, good_curr_;
   std::vector<uchar> fwd_status_, back_status_, good_inlier_, check_;
   std::vector<cv::Point2f> check_prev_, check_curr_;
+  // The tracks checked beside the fit (CheckedWhateverTheFit), in order.
+  std::vector<cv::Point2f> early_prev_, early_curr_, early_back_;
+  std::vector<uchar> early_status_;
   std::vector<int> good_index_;
   std::vector<int64_t> ids_next_;
   std::vector<uint8_t> dense_born_next_;
