@@ -106,11 +106,20 @@ void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& re
         if (dense_tiles_[static_cast<size_t>(y) * tiles_x + x]) return true;
     return false;
   };
-  blockers_.clear();
+  // They are bucketed by tile row, and each crop gets those within
+  // DenseMinDistance() of it: the corners it may take depend only on the
+  // points that near (CornerDetector::DetectIn ignores the others), and
+  // scanning every blocker for each of a hundred crops was most of the pass.
+  blocker_rows_.resize(tiles_y);
+  for (auto& row : blocker_rows_) row.clear();
+  auto add_blocker = [&](const cv::Point2f& p) {
+    blocker_rows_[std::min(tiles_y - 1, static_cast<int>(p.y) / tile)].push_back(p);
+  };
   for (const auto& p : curr_)
-    if (near_marked(p)) blockers_.push_back(p);
+    if (near_marked(p)) add_blocker(p);
   for (const auto& p : fresh_)
-    if (near_marked(p)) blockers_.push_back(p);
+    if (near_marked(p)) add_blocker(p);
+  const float md = static_cast<float>(options_.DenseMinDistance());
   const size_t first_dense = fresh_.size();
   for (int ty = 0; ty < tiles_y; ++ty) {
     const uint8_t* row = dense_tiles_.data() + static_cast<size_t>(ty) * tiles_x;
@@ -126,8 +135,18 @@ void TrackManager::DetectDense(const cv::Mat& gray, const RegistrationResult& re
       const size_t before = fresh_.size();
       const cv::Rect crop(run_begin * tile - pad, ty * tile - pad,
                           (tx - run_begin) * tile + 2 * pad, tile + 2 * pad);
-      dense_corners_.DetectIn(gray, crop, corners_.threshold(), blockers_, budget - left, &fresh_);
-      blockers_.insert(blockers_.end(), fresh_.begin() + before, fresh_.end());
+      const float x0 = crop.x - md, x1 = crop.x + crop.width + md;
+      const float y0 = crop.y - md, y1 = crop.y + crop.height + md;
+      crop_blockers_.clear();
+      for (int r = std::max(0, static_cast<int>(std::floor(y0 / tile)));
+           r <= std::min(tiles_y - 1, static_cast<int>(std::floor(y1 / tile))); ++r) {
+        for (const cv::Point2f& p : blocker_rows_[r]) {
+          if (p.x >= x0 && p.x <= x1 && p.y >= y0 && p.y <= y1) crop_blockers_.push_back(p);
+        }
+      }
+      dense_corners_.DetectIn(gray, crop, corners_.threshold(), crop_blockers_, budget - left,
+                              &fresh_);
+      for (size_t k = before; k < fresh_.size(); ++k) add_blocker(fresh_[k]);
     }
   }
   timings_.dense_detected = static_cast<int>(fresh_.size() - first_dense);

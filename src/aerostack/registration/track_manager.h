@@ -210,7 +210,11 @@ class TrackManager {
   std::vector<cv::Point2f> history_next_;
   std::vector<cv::Point2f> fresh_;
   size_t fresh_regular_ = 0;
-  std::vector<cv::Point2f> dense_hints_, blockers_;
+  std::vector<cv::Point2f> dense_hints_;
+  // The dense pass's blockers (live tracks and new corners near its tiles)
+  // by tile row, and those near the crop at hand.
+  std::vector<std::vector<cv::Point2f>> blocker_rows_;
+  std::vector<cv::Point2f> crop_blockers_;
   std::vector<uint8_t> dense_tiles_;
   std::vector<Homography> chain_;
   int chain_depth_ = 0;

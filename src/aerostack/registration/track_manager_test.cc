@@ -239,6 +239,12 @@ TEST(TrackManagerTest, DenseHintsAllowCloserCornersOnlyNearThem) {
   const double reach = options.dense_margin_px + options.dense_tile_px + options.border_px;
   const double slack = 1.5;
   int dense_corners = 0, close_near = 0, close_far = 0, most_dense = 0;
+  // New corners on a track: closer to it than dense_min_distance_px less the
+  // slack. The selection keeps that distance everywhere; the subpixel
+  // refinement can still pull a corner onto a neighbouring track's feature
+  // (18 pairs for 150 dense corners here). A dense pass blind to the
+  // blockers in part of each crop gives 62.
+  int too_close = 0;
   std::vector<double> errors;
   for (int t = 0; t < 20; ++t) {
     const auto frame = scene.Render(t);
@@ -266,6 +272,7 @@ TEST(TrackManagerTest, DenseHintsAllowCloserCornersOnlyNearThem) {
         for (int j = 0; j < tracks.size(); ++j) {
           if (j == i) continue;
           const double d = cv::norm(tracks.position(i) - tracks.position(j));
+          too_close += d < options.dense_min_distance_px - slack;
           if (d >= options.min_distance_px - slack) continue;
           ++(near_hint(tracks.position(i)) ? close_near : close_far);
         }
@@ -279,6 +286,7 @@ TEST(TrackManagerTest, DenseHintsAllowCloserCornersOnlyNearThem) {
   EXPECT_EQ(most_dense, options.dense_max_features);  // the cap is reached
   EXPECT_GT(close_near, 20);
   EXPECT_LE(close_far * 20, close_near);
+  EXPECT_LE(too_close * 4, dense_corners);
   std::sort(errors.begin(), errors.end());
   EXPECT_LT(errors[errors.size() / 2], 0.05);
   EXPECT_LT(errors.back(), 0.2);
