@@ -13,7 +13,8 @@
 // could become motion vectors (residual against the chained homography of at
 // least fb_candidate_residual_px, or not an inlier) plus every k-th other
 // track (fb_check_subsample = k), which saves most of the backward pass;
-// failing tracks are dropped. New corners are then detected only where no
+// failing tracks are dropped. The every-k-th tracks do not depend on the
+// fit, so their check runs beside it. New corners are then detected only where no
 // live track is (corner_detector.h), up to max_features tracks; near the
 // hints of SetDenseHints (moving features of the previous frame) they may be
 // closer (dense_min_distance_px), up to dense_max_features more tracks.
@@ -51,7 +52,8 @@ struct RegistrationTimings {
   double lk_forward_ms = 0;
   double lk_backward_ms = 0;  // the backward check after the fit
   // The backward check of the tracks it takes whatever the fit gives, run
-  // beside the fit: overlaps homography_ms, which is the wall time of both.
+  // beside the fit, in thread-ms summed over the threads that took part:
+  // overlaps homography_ms, which is the wall time of both.
   double lk_backward_beside_ms = 0;
   double homography_ms = 0;
   double detect_ms = 0;  // new corners (select, subpix, dense) beside the ground-plane test
