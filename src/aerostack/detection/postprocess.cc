@@ -20,6 +20,9 @@ void PostprocessOptions::DescribeFields(OptionSet* set) {
   set->Add("min_motion_vectors", &min_motion_vectors,
            "detections with fewer motion vectors inside are stationary outliers (0 = off)",
            Range{0, 1e6});
+  set->Add("min_in_view_fraction", &min_in_view_fraction,
+           "detections with less of their box inside the frame are dropped (0 = keep all)",
+           Range{0.0, 1.0});
 }
 
 void PostprocessOptions::Check() const { CheckFields(*this); }
@@ -104,6 +107,22 @@ void RemoveOutliers(const PostprocessOptions& options,
     }
     return true;
   });
+}
+
+void KeepInView(const PostprocessOptions& options, const Box& frame,
+                std::vector<Detection>* detections) {
+  std::vector<Detection>& all = *detections;
+  size_t kept = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Box cut = Intersect(all[i].box, frame);
+    if (!(cut.area() > 0) || cut.area() < options.min_in_view_fraction * all[i].box.area()) {
+      continue;
+    }
+    all[i].box = cut;
+    if (kept != i) all[kept] = std::move(all[i]);
+    ++kept;
+  }
+  all.resize(kept);
 }
 
 void Postprocess(const PostprocessOptions& options, std::string_view method,

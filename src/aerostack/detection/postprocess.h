@@ -42,6 +42,14 @@ struct PostprocessOptions {
   // Detections holding fewer motion vector positions than this are
   // stationary and dropped [PAPER: < 4 motion vectors]. 0 disables.
   int min_motion_vectors = 4;
+  // A detection's box is cut to the frame; one with less than this fraction
+  // of its area in the frame is dropped. A detector window or a stacked
+  // vehicle reaches past the border with the vehicle's whole size, so this
+  // is the share of the vehicle in view. 0.5: a vehicle more than half out
+  // of the frame is not reported, as benchmarks that annotate truncation do
+  // not label it (UAVDT: more than 50 % out is not annotated). 0 keeps every
+  // box with some area in the frame.
+  double min_in_view_fraction = 0.5;
 
   void DescribeFields(OptionSet* set);
   void Check() const;
@@ -66,6 +74,11 @@ void SuppressNonMaxima(const PostprocessOptions& options, std::vector<Detection>
 void RemoveOutliers(const PostprocessOptions& options,
                     const std::vector<cv::Point2d>& motion_vector_positions,
                     std::vector<Detection>* detections);
+
+// Cuts every box to `frame` and drops those left with no area or with less
+// than min_in_view_fraction of their area. Keeps the order.
+void KeepInView(const PostprocessOptions& options, const Box& frame,
+                std::vector<Detection>* detections);
 
 // The combination for `method` ("segmentation": fuse; "detector": NMS; then
 // outlier removal for both). Throws aerostack::Error for another method.

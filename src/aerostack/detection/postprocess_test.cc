@@ -178,6 +178,36 @@ TEST(Postprocess, PicksTheCombinationForTheMethod) {
   EXPECT_THROW(Postprocess(o, "baseline", positions, &other), Error);
 }
 
+// Boxes are cut to the frame; a vehicle more than half out of view (its
+// box, from a detector window or a stack, reaching past the border) is
+// dropped, one at least half in view is kept with its cut box. Hand-computed
+// areas in a 100 x 50 frame.
+TEST(KeepInView, DropsVehiclesMostlyOutOfTheFrame) {
+  PostprocessOptions o;
+  const Box frame{0, 0, 100, 50};
+  std::vector<Detection> dets = {
+      Make({10, 10, 20, 10}, 1.0, "a"),   // inside: kept as is
+      Make({-10, 10, 20, 10}, 1.0, "b"),  // half in view (100 of 200): kept, cut
+      Make({-12, 10, 20, 10}, 1.0, "c"),  // 8 of 20 columns in view: dropped
+      Make({90, 45, 20, 10}, 1.0, "d"),   // a quarter in view at a corner: dropped
+      Make({95, 40, 4, 10}, 1.0, "e"),    // inside, touching the border: kept
+      Make({120, 10, 20, 10}, 1.0, "f"),  // wholly outside: dropped
+  };
+  KeepInView(o, frame, &dets);
+  ASSERT_EQ(dets.size(), 3u);
+  EXPECT_EQ(dets[0].source, "a");
+  EXPECT_EQ(dets[0].box, (Box{10, 10, 20, 10}));
+  EXPECT_EQ(dets[1].source, "b");
+  EXPECT_EQ(dets[1].box, (Box{0, 10, 10, 10}));
+  EXPECT_EQ(dets[2].source, "e");
+  // 0 keeps every box with some area in the frame, cut.
+  o.min_in_view_fraction = 0;
+  std::vector<Detection> all = {Make({-12, 10, 20, 10}), Make({120, 10, 20, 10})};
+  KeepInView(o, frame, &all);
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].box, (Box{0, 10, 8, 10}));
+}
+
 TEST(ToImageDetections, MapsHullAndCopiesPatchMetadata) {
   SearchPatch patch;
   patch.image_from_patch = ImageFromUprightPatch({100, 200}, 0.0, 20, 40);  // driving right

@@ -406,9 +406,8 @@ void Pipeline::ProcessAtWorkingScale(const cv::Mat& gray, FrameResult* result) {
   positions_.clear();
   for (const auto& v : motion.vectors) positions_.push_back(v.position);
   Postprocess(config_.postprocess, detector_->method_name(), positions_, &result->detections);
-  const Box frame_box{0, 0, double(gray.cols), double(gray.rows)};
-  for (auto& d : result->detections) d.box = Intersect(d.box, frame_box);
-  std::erase_if(result->detections, [](const Detection& d) { return d.box.area() <= 0; });
+  KeepInView(config_.postprocess, Box{0, 0, double(gray.cols), double(gray.rows)},
+             &result->detections);
   times_.Add("postprocess", watch.ElapsedMs());
 
   if (stacks_) {
