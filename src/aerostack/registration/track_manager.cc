@@ -287,18 +287,19 @@ bool TrackManager::CheckedWhateverTheFit(int i) const {
   return k <= 1 || (ids_[i] + frame_count_) % k == 0;
 }
 
-void TrackManager::BackwardKlt(int begin, int end, int levels) {
-  if (begin >= end) return;
+void TrackManager::BackwardKlt(const cv::Point2f* curr, cv::Point2f* back, uchar* status, int n,
+                               int levels) const {
+  if (n <= 0) return;
   const cv::Size win(options_.lk_window, options_.lk_window);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                   options_.lk_iterations, options_.lk_epsilon);
-  const int n = end - begin;
-  // Headers over the slices: calcOpticalFlowPyrLK writes into them in place.
-  const cv::Mat curr(n, 1, CV_32FC2, early_curr_.data() + begin);
-  cv::Mat back(n, 1, CV_32FC2, early_back_.data() + begin);
-  cv::Mat status(n, 1, CV_8UC1, early_status_.data() + begin);
-  cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, curr, back, status, cv::noArray(), win, levels,
-                           criteria, cv::OPTFLOW_USE_INITIAL_FLOW, options_.lk_min_eigen);
+  // Headers over the caller's arrays: calcOpticalFlowPyrLK writes into them
+  // in place.
+  const cv::Mat curr_mat(n, 1, CV_32FC2, const_cast<cv::Point2f*>(curr));
+  cv::Mat back_mat(n, 1, CV_32FC2, back);
+  cv::Mat status_mat(n, 1, CV_8UC1, status);
+  cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, curr_mat, back_mat, status_mat, cv::noArray(), win,
+                           levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW, options_.lk_min_eigen);
 }
 
 int TrackManager::PredictedLevels(int extra) const {
@@ -420,7 +421,8 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
         Stopwatch early_watch;
         for (int c; (c = next_chunk.fetch_add(1)) < chunks;) {
           const int begin = c * kBackwardChunk, end = std::min(early_n, begin + kBackwardChunk);
-          BackwardKlt(begin, end, levels);
+          BackwardKlt(early_curr_.data() + begin, early_back_.data() + begin,
+                      early_status_.data() + begin, end - begin, levels);
         }
         early_ms.fetch_add(early_watch.ElapsedMs());
       };
@@ -475,11 +477,9 @@ RegistrationResult TrackManager::Process(const cv::Mat& gray) {
       check_curr_.push_back(good_curr_[j]);
     }
     back_pts_ = check_prev_;
-    if (!check_curr_.empty()) {
-      cv::calcOpticalFlowPyrLK(pyr_curr_, pyr_prev_, check_curr_, back_pts_, back_status_,
-                               cv::noArray(), win, levels, criteria,
-                               cv::OPTFLOW_USE_INITIAL_FLOW, options_.lk_min_eigen);
-    }
+    back_status_.resize(check_curr_.size());
+    BackwardKlt(check_curr_.data(), back_pts_.data(), back_status_.data(),
+                static_cast<int>(check_curr_.size()), levels);
     timings_.lk_backward_ms = watch.ElapsedMs();
     timings_.backward_checked = static_cast<int>(check_curr_.size() + early_curr_.size());
 

@@ -151,11 +151,12 @@ class TrackManager {
   // True if track i gets the backward check whatever the fit gives: every
   // track with fb_check_subsample <= 1, else every k-th, in turn.
   bool CheckedWhateverTheFit(int i) const;
-  // Backward KLT of early_curr_[begin, end) to the previous frame, from
-  // early_back_ (the forward pass's start) into early_back_ and
-  // early_status_; `levels` as the forward pass's. Slices apart may run on
-  // two threads at once.
-  void BackwardKlt(int begin, int end, int levels);
+  // Backward KLT of the n points curr[] of this frame to the previous one,
+  // starting at back[] (the forward pass's start), into back[] and status[];
+  // `levels` as the forward pass's. Calls on slices apart may run on two
+  // threads at once.
+  void BackwardKlt(const cv::Point2f* curr, cv::Point2f* back, uchar* status, int n,
+                   int levels) const;
   // Tracks per slice of the backward check beside the fit: small enough
   // that the two threads end together, large enough that each KLT call's
   // set-up is a small part of it [GUESS: 256, a few slices per thread].
